@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.25)
+project(TurntableStudio VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(TT_WERROR "Treat warnings in our own code as errors" OFF)
+option(TT_BUILD_TESTS "Build the test suite" ON)
+option(TT_BUILD_BENCH "Build the micro-benchmarks" ON)
+set(TT_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Folder of real data from outside the project (CMU mocap, MakeHuman, glTF samples)")
+
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+# Release with assertions: keep assert() on everywhere (internal invariants, ARCHITECTURE.md).
+string(REPLACE "-DNDEBUG" "" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
+string(REPLACE "-DNDEBUG" "" CMAKE_C_FLAGS_RELEASE "${CMAKE_C_FLAGS_RELEASE}")
+
+# Warnings apply to our own targets only (tt_warnings), never to generated/third-party code.
+add_library(tt_warnings INTERFACE)
+target_compile_options(tt_warnings INTERFACE -Wall -Wextra)
+if(TT_WERROR)
+  target_compile_options(tt_warnings INTERFACE -Werror)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_SOURCE_DIR}/third_party/cmake")
+add_subdirectory(third_party)
+add_subdirectory(shaders)
+add_subdirectory(core)
+add_subdirectory(ui)
+add_subdirectory(app)
+if(TT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

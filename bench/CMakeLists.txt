@@ -1,0 +1,7 @@
+file(GLOB _src CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+if(_src)
+  find_package(benchmark REQUIRED)
+  add_executable(tt_microbench ${_src})
+  target_include_directories(tt_microbench PRIVATE "${PROJECT_SOURCE_DIR}")
+  target_link_libraries(tt_microbench PRIVATE tt_pipeline benchmark::benchmark tt_warnings)
+endif()

@@ -1,0 +1,88 @@
+#include "core/util/file_io.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <regex>
+#include <random>
+#include <sstream>
+
+#include "core/util/error.hpp"
+
+namespace tt {
+
+namespace {
+fs::path temp_sibling(const fs::path& path) {
+  static thread_local std::mt19937_64 rng{std::random_device{}()};
+  fs::path tmp = path;
+  tmp += ".tmp" + std::to_string(rng() % 1000000000ULL);
+  return tmp;
+}
+// Finds the first numeric token that overflows a double; names its line and nearest key.
+std::string locate_non_finite(const std::string& text) {
+  static const std::regex num(R"(-?\d+(\.\d+)?[eE][+-]?\d+)");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), num); it != std::sregex_iterator(); ++it) {
+    if (std::isfinite(std::strtod(it->str().c_str(), nullptr))) continue;
+    const auto pos = static_cast<size_t>(it->position());
+    const long line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(pos), '\n');
+    std::string key = "?";
+    const auto colon = text.rfind("\":", pos);
+    if (colon != std::string::npos) {
+      const auto open = text.rfind('"', colon - 1);
+      if (open != std::string::npos) key = text.substr(open + 1, colon - open - 1);
+    }
+    return "line " + std::to_string(line) + ", key \"" + key + "\": non-finite number " + it->str();
+  }
+  return "non-finite number";
+}
+
+}  // namespace
+
+void write_atomic_with(const fs::path& path, const std::function<void(const fs::path&)>& writer) {
+  if (path.has_parent_path()) fs::create_directories(path.parent_path());
+  const fs::path tmp = temp_sibling(path);
+  try {
+    writer(tmp);
+    fs::rename(tmp, path);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+}
+
+void write_file_atomic(const fs::path& path, std::string_view bytes) {
+  write_atomic_with(path, [&](const fs::path& tmp) {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    out.close();
+    if (!out) throw std::runtime_error("failed writing " + tmp.string());
+  });
+}
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) input_error(path.string() + ": cannot open file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+nlohmann::json read_json(const fs::path& path) {
+  const std::string text = read_file(path);
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    input_error(path.string() + ": malformed JSON (" + e.what() + ")");
+  } catch (const nlohmann::json::out_of_range&) {
+    // A number too large for a double: JSON's only way to spell a non-finite value.
+    input_error(path.string() + ": " + locate_non_finite(text));
+  }
+}
+
+void write_json_atomic(const fs::path& path, const nlohmann::json& j) {
+  write_file_atomic(path, j.dump(2) + "\n");
+}
+
+}  // namespace tt

@@ -1,0 +1,29 @@
+#pragma once
+// Atomic file writes (temporary file in the same folder, then rename) and small helpers.
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+namespace tt {
+
+namespace fs = std::filesystem;
+
+/// Writes bytes to path atomically; creates parent folders.
+void write_file_atomic(const fs::path& path, std::string_view bytes);
+
+/// Calls writer(tmp_path) to produce the file, then renames tmp_path to path.
+void write_atomic_with(const fs::path& path, const std::function<void(const fs::path&)>& writer);
+
+/// Reads a whole file; throws InputError naming the file when it cannot be read.
+std::string read_file(const fs::path& path);
+
+/// Reads and parses a JSON file; InputError naming the file and position on malformed JSON.
+nlohmann::json read_json(const fs::path& path);
+
+/// Writes JSON atomically, pretty-printed with 2 spaces.
+void write_json_atomic(const fs::path& path, const nlohmann::json& j);
+
+}  // namespace tt

@@ -1,0 +1,57 @@
+#pragma once
+// Helpers shared by the test folders: paths to shared data, temporary folders, output folder.
+#include <cstdlib>
+#include <filesystem>
+#include <random>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace tt::test {
+
+namespace fs = std::filesystem;
+
+/// The one path setting for real data from outside the project: $TT_SHARED_DATA, else the
+/// CMake cache entry TT_SHARED_DATA (default ../shared/data next to the source tree).
+inline fs::path shared_data() {
+  if (const char* e = std::getenv("TT_SHARED_DATA"); e && *e) return e;
+  return TT_SHARED_DATA_DEFAULT;
+}
+
+/// Skips the current test with a clear message when a shared data file is absent.
+#define TT_REQUIRE_SHARED(rel)                                                             \
+  do {                                                                                     \
+    if (!std::filesystem::exists(::tt::test::shared_data() / (rel)))                       \
+      GTEST_SKIP() << "shared data absent: " << (::tt::test::shared_data() / (rel)).string() \
+                   << " (set TT_SHARED_DATA)";                                             \
+  } while (0)
+
+/// A fresh temporary folder removed at scope exit.
+class TempDir {
+ public:
+  TempDir() {
+    std::random_device rd;
+    path_ = fs::temp_directory_path() / ("tt_test_" + std::to_string(rd()) + std::to_string(rd()));
+    fs::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const fs::path& path() const { return path_; }
+  fs::path operator/(const std::string& s) const { return path_ / s; }
+
+ private:
+  fs::path path_;
+};
+
+/// Folder for artefacts a person may look at after the tests (contact sheets, plots).
+inline fs::path output_dir() {
+  fs::path p = TT_TEST_OUTPUT_DIR;
+  fs::create_directories(p);
+  return p;
+}
+
+inline fs::path source_dir() { return TT_SOURCE_DIR; }
+
+}  // namespace tt::test

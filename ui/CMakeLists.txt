@@ -1,0 +1,8 @@
+file(GLOB _src CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+if(_src)
+  add_library(tt_ui STATIC ${_src})
+  target_include_directories(tt_ui PUBLIC "${PROJECT_SOURCE_DIR}")
+  target_link_libraries(tt_ui PUBLIC tt_pipeline tt_render tt_body tt::imgui glfw PRIVATE tt_warnings)
+else()
+  add_library(tt_ui INTERFACE)
+endif()
