@@ -1,0 +1,145 @@
+#include "core/pipeline/project.hpp"
+
+#include <cstdio>
+
+#include "core/geometry/ply_io.hpp"
+#include "core/util/error.hpp"
+#include "core/util/file_io.hpp"
+
+namespace tt::pipeline {
+
+using nlohmann::json;
+
+fs::path Project::iteration_dir(int k) const {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "iter_%02d", k);
+  return root / buf;
+}
+
+namespace {
+json settings_json(const ProjectSettings& s) {
+  return {{"iterations", s.iterations}, {"optimizer", s.optimizer}, {"voxel_mm", s.voxel_mm},
+          {"grow_px", s.grow_px}, {"texture_size", s.texture_size}};
+}
+ProjectSettings settings_from(const json& j) {
+  ProjectSettings s;
+  s.iterations = j.value("iterations", s.iterations);
+  s.optimizer = j.value("optimizer", s.optimizer);
+  s.voxel_mm = j.value("voxel_mm", s.voxel_mm);
+  s.grow_px = j.value("grow_px", s.grow_px);
+  s.texture_size = j.value("texture_size", s.texture_size);
+  return s;
+}
+}  // namespace
+
+Project create_project(const fs::path& root, const fs::path& capture, const ProjectSettings& settings) {
+  Project p;
+  p.root = fs::absolute(root);
+  p.capture = fs::weakly_canonical(fs::absolute(capture));
+  p.settings = settings;
+  fs::create_directories(p.root);
+  write_json_atomic(p.root / "project.json", {{"format", "turntable-project"},
+                                              {"version", 1},
+                                              {"capture", p.capture.string()},
+                                              {"settings", settings_json(settings)}});
+  return p;
+}
+
+bool is_project_dir(const fs::path& dir) { return fs::exists(dir / "project.json"); }
+
+fs::path default_project_dir(const fs::path& capture) {
+  fs::path c = fs::weakly_canonical(fs::absolute(capture));
+  return c.parent_path() / (c.filename().string() + ".project");
+}
+
+Project open_project(const fs::path& root) {
+  const fs::path f = root / "project.json";
+  if (!fs::exists(f)) input_error(f.string() + ": missing (not a project folder)");
+  const json j = read_json(f);
+  if (!j.is_object() || j.value("format", "") != "turntable-project" || !j.contains("capture"))
+    input_error(f.string() + ": not a turntable project (expected format \"turntable-project\" and key \"capture\")");
+  Project p;
+  p.root = fs::absolute(root);
+  p.capture = j["capture"].get<std::string>();
+  if (p.capture.is_relative()) p.capture = p.root / p.capture;
+  p.settings = settings_from(j.value("settings", json::object()));
+  return p;
+}
+
+void save_placed_skeleton(const fs::path& file, const PlacedSkeleton& s) {
+  write_json_atomic(file, {{"skeleton", body::skeleton_to_json(s.skeleton)},
+                           {"pose", body::pose_to_json(s.skeleton, s.pose)},
+                           {"source", s.source}});
+}
+
+PlacedSkeleton load_placed_skeleton(const fs::path& file) {
+  const json j = read_json(file);
+  PlacedSkeleton s;
+  if (!j.contains("skeleton")) input_error(file.string() + ": missing key \"skeleton\"");
+  s.skeleton = body::skeleton_from_json(j["skeleton"], file.string());
+  s.pose = j.contains("pose") ? body::pose_from_json(s.skeleton, j["pose"], file.string()) : s.skeleton.zero_pose();
+  s.source = j.value("source", "auto");
+  return s;
+}
+
+void save_skinned_model(const fs::path& dir, const body::SkinnedModel& m) {
+  fs::create_directories(dir);
+  geometry::write_ply(dir / "rest.ply", m.rest);
+  json w = json::array();
+  for (size_t k = 0; k < m.weights.size(); ++k) {
+    json v = json::array();
+    for (int i = 0; i < body::kMaxInfluences; ++i)
+      if (m.weights.bone[k][i] >= 0 && m.weights.weight[k][i] > 0) v.push_back({m.weights.bone[k][i], m.weights.weight[k][i]});
+    w.push_back(v);
+  }
+  write_json_atomic(dir / "weights.json", {{"vertices", m.weights.size()}, {"influences", w}});
+  write_json_atomic(dir / "skeleton.json", body::skeleton_to_json(m.skeleton));
+}
+
+body::SkinnedModel load_skinned_model(const fs::path& dir) {
+  body::SkinnedModel m;
+  m.rest = geometry::read_ply(dir / "rest.ply");
+  m.skeleton = body::skeleton_from_json(read_json(dir / "skeleton.json"), (dir / "skeleton.json").string());
+  const json w = read_json(dir / "weights.json");
+  const auto& inf = w.at("influences");
+  if (inf.size() != m.rest.vertices.size())
+    input_error((dir / "weights.json").string() + ": " + std::to_string(inf.size()) + " weight rows for " +
+                std::to_string(m.rest.vertices.size()) + " vertices");
+  m.weights.bone.assign(inf.size(), {-1, -1, -1, -1});
+  m.weights.weight.assign(inf.size(), {0, 0, 0, 0});
+  for (size_t k = 0; k < inf.size(); ++k)
+    for (size_t i = 0; i < inf[k].size() && i < static_cast<size_t>(body::kMaxInfluences); ++i) {
+      const int b = inf[k][i][0].get<int>();
+      if (b < 0 || b >= m.skeleton.bone_count())
+        input_error((dir / "weights.json").string() + ": vertex " + std::to_string(k) + ": bone index out of range");
+      m.weights.bone[k][i] = b;
+      m.weights.weight[k][i] = inf[k][i][1].get<float>();
+    }
+  return m;
+}
+
+void save_poses(const fs::path& file, const body::Skeleton& s, const std::vector<Eigen::VectorXd>& poses) {
+  json frames = json::array();
+  for (const auto& p : poses) frames.push_back(body::pose_to_json(s, p));
+  write_json_atomic(file, {{"frames", frames}});
+}
+
+std::vector<Eigen::VectorXd> load_poses(const fs::path& file, const body::Skeleton& s) {
+  const json j = read_json(file);
+  std::vector<Eigen::VectorXd> out;
+  if (!j.contains("frames")) input_error(file.string() + ": missing key \"frames\"");
+  for (size_t t = 0; t < j["frames"].size(); ++t)
+    out.push_back(body::pose_from_json(s, j["frames"][t], file.string() + ": frame " + std::to_string(t)));
+  return out;
+}
+
+std::optional<FinalModel> load_final_model(const Project& p) {
+  const fs::path d = p.path("final");
+  if (!fs::exists(d / "rest.ply") || !fs::exists(d / "poses.json")) return std::nullopt;
+  FinalModel f;
+  f.model = load_skinned_model(d);
+  f.poses = load_poses(d / "poses.json", f.model.skeleton);
+  return f;
+}
+
+}  // namespace tt::pipeline

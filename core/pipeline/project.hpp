@@ -1,0 +1,80 @@
+#pragma once
+// The project folder: every artefact of a reconstruction, so any step can be rerun or inspected.
+//
+//   <project>/project.json        {"format": "turntable-project", "version": 1, "capture": path, "settings": {...}}
+//   <project>/skeleton.json       the fitted or operator-edited skeleton + its pose θ_pose at frame 0
+//                                 {"skeleton": ..., "pose": {...}, "source": "auto"|"edited"}
+//   <project>/initial_hull.ply    hull of grown silhouettes (table frame, frame 0)
+//   <project>/sfs_hull.ply        plain SFS (no growing, no motion compensation), for evaluation
+//   <project>/iter_00/            the initial skinned model: rest.ply, weights.json, skeleton.json
+//   <project>/iter_NN/            after iteration NN: poses.json (tracked θ_t), mesh.ply (refined,
+//                                 table frame at frame 0), rest.ply, weights.json, skeleton.json, energy.json
+//   <project>/model.ply           the final mesh in the table frame at frame 0
+//   <project>/model.glb           textured, skinned, animated glTF
+//   <project>/final/              the final skinned model (rest.ply, weights.json, skeleton.json, poses.json)
+//   <project>/report.json, plots/*.png, distance_to_gt.ply
+// Every file is written atomically; a step whose outputs exist with a matching input stamp is reused.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "core/body/skinning.hpp"
+
+namespace tt::pipeline {
+
+namespace fs = std::filesystem;
+
+struct ProjectSettings {
+  int iterations = 4;
+  std::string optimizer = "fast";  // fast | powell
+  double voxel_mm = 5.0;
+  int grow_px = 6;
+  int texture_size = 1024;
+};
+
+struct Project {
+  fs::path root;
+  fs::path capture;  // absolute path of the capture folder
+  ProjectSettings settings;
+
+  fs::path path(const std::string& rel) const { return root / rel; }
+  fs::path iteration_dir(int k) const;
+};
+
+/// Creates (or reopens) a project folder for a capture.
+Project create_project(const fs::path& root, const fs::path& capture, const ProjectSettings& settings);
+/// Opens an existing project; tt::InputError when project.json is missing or malformed.
+Project open_project(const fs::path& root);
+/// Default project folder for a capture: "<capture>.project" next to it.
+fs::path default_project_dir(const fs::path& capture);
+bool is_project_dir(const fs::path& dir);
+
+/// The skeleton placed on the subject: skeleton (with its fitted scales) and pose at frame 0.
+struct PlacedSkeleton {
+  body::Skeleton skeleton;
+  Eigen::VectorXd pose;
+  std::string source = "auto";  // auto | edited
+};
+void save_placed_skeleton(const fs::path& file, const PlacedSkeleton& s);
+PlacedSkeleton load_placed_skeleton(const fs::path& file);
+
+/// A skinned model saved as rest.ply + weights.json + skeleton.json in a folder.
+void save_skinned_model(const fs::path& dir, const body::SkinnedModel& m);
+body::SkinnedModel load_skinned_model(const fs::path& dir);
+
+/// Per-frame poses (poses.json: {"frames": [{dof: value}, ...]}).
+void save_poses(const fs::path& file, const body::Skeleton& s, const std::vector<Eigen::VectorXd>& poses);
+std::vector<Eigen::VectorXd> load_poses(const fs::path& file, const body::Skeleton& s);
+
+/// The final model and its tracked poses (what export and the studio show).
+struct FinalModel {
+  body::SkinnedModel model;
+  std::vector<Eigen::VectorXd> poses;
+};
+std::optional<FinalModel> load_final_model(const Project& p);
+
+}  // namespace tt::pipeline
