@@ -65,3 +65,18 @@ TEST(Mesh, PlyRoundTripAndComponents) {
   EXPECT_EQ(connected_components(two, comp), 2);
   EXPECT_EQ(largest_component(two).vertices.size(), 8u);
 }
+
+#include "core/geometry/closest_point.hpp"
+
+TEST(ClosestPoint, DistancesToCube) {
+  const Mesh m = cube();
+  const TriangleTree tree(m);
+  EXPECT_NEAR(tree.distance(Vec3f(0.5f, 0.5f, 2.0f)), 1.0f, 1e-6);
+  EXPECT_NEAR(tree.distance(Vec3f(0.5f, 0.5f, 0.5f)), 0.5f, 1e-6);
+  EXPECT_NEAR(tree.distance(Vec3f(2.0f, 2.0f, 0.5f)), std::sqrt(2.0f), 1e-6);
+  Mesh shifted = m;
+  for (auto& v : shifted.vertices) v.z() += 0.1f;
+  const DistanceStats s = surface_distance(shifted, m);
+  EXPECT_GT(s.mean, 0.0);
+  EXPECT_LE(s.max, 0.1 + 1e-6);
+}

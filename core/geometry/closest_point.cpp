@@ -1,0 +1,130 @@
+#include "core/geometry/closest_point.hpp"
+
+#include <algorithm>
+#include <numeric>
+
+#include "core/util/parallel.hpp"
+
+namespace tt::geometry {
+
+Vec3f closest_point_on_triangle(const Vec3f& p, const Vec3f& a, const Vec3f& b, const Vec3f& c) {
+  // Ericson, Real-Time Collision Detection, 5.1.5 (Voronoi regions of the triangle).
+  const Vec3f ab = b - a, ac = c - a, ap = p - a;
+  const float d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Vec3f bp = p - b;
+  const float d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const float vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+  const Vec3f cp = p - c;
+  const float d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const float vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+  const float va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  const float denom = 1.f / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+TriangleTree::TriangleTree(const Mesh& mesh) : mesh_(&mesh) {
+  const int n = static_cast<int>(mesh.triangles.size());
+  order_.resize(n);
+  std::iota(order_.begin(), order_.end(), 0);
+  centroid_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const auto& t = mesh.triangles[i];
+    centroid_[i] = (mesh.vertices[t[0]] + mesh.vertices[t[1]] + mesh.vertices[t[2]]) / 3.f;
+  }
+  nodes_.reserve(2 * static_cast<size_t>(n / 4 + 1));
+  if (n > 0) build(0, n, 0);
+}
+
+int TriangleTree::build(int first, int count, int depth) {
+  Node node;
+  node.first = first;
+  node.count = count;
+  for (int i = first; i < first + count; ++i)
+    for (int k : mesh_->triangles[order_[i]]) node.box.extend(mesh_->vertices[k]);
+  const int id = static_cast<int>(nodes_.size());
+  nodes_.push_back(node);
+  if (count <= 4 || depth > 40) return id;
+  int axis;
+  node.box.size().maxCoeff(&axis);
+  const int mid = first + count / 2;
+  std::nth_element(order_.begin() + first, order_.begin() + mid, order_.begin() + first + count,
+                   [&](int a, int b) { return centroid_[a][axis] < centroid_[b][axis]; });
+  const int l = build(first, mid - first, depth + 1);
+  const int r = build(mid, first + count - mid, depth + 1);
+  nodes_[id].left = l;
+  nodes_[id].right = r;
+  nodes_[id].count = 0;
+  return id;
+}
+
+namespace {
+float box_dist2(const Box3& b, const Vec3f& p) {
+  const Vec3f d = (b.lo - p).cwiseMax(p - b.hi).cwiseMax(Vec3f::Zero());
+  return d.squaredNorm();
+}
+}  // namespace
+
+float TriangleTree::distance(const Vec3f& p, Vec3f* closest, int* triangle) const {
+  if (nodes_.empty()) return 1e30f;
+  float best = 1e30f;
+  Vec3f best_p = Vec3f::Zero();
+  int best_t = -1;
+  int stack[128];
+  int sp = 0;
+  stack[sp++] = 0;
+  while (sp > 0) {
+    const Node& n = nodes_[stack[--sp]];
+    if (box_dist2(n.box, p) >= best) continue;
+    if (n.left < 0) {
+      for (int i = n.first; i < n.first + n.count; ++i) {
+        const auto& t = mesh_->triangles[order_[i]];
+        const Vec3f q = closest_point_on_triangle(p, mesh_->vertices[t[0]], mesh_->vertices[t[1]], mesh_->vertices[t[2]]);
+        const float d = (q - p).squaredNorm();
+        if (d < best) {
+          best = d;
+          best_p = q;
+          best_t = order_[i];
+        }
+      }
+      continue;
+    }
+    const float dl = box_dist2(nodes_[n.left].box, p), dr = box_dist2(nodes_[n.right].box, p);
+    if (dl < dr) {
+      stack[sp++] = n.right;
+      stack[sp++] = n.left;
+    } else {
+      stack[sp++] = n.left;
+      stack[sp++] = n.right;
+    }
+  }
+  if (closest) *closest = best_p;
+  if (triangle) *triangle = best_t;
+  return std::sqrt(best);
+}
+
+DistanceStats surface_distance(const Mesh& from, const Mesh& to, std::vector<float>* per_vertex) {
+  const TriangleTree tree(to);
+  std::vector<float> d(from.vertices.size());
+  tt::parallel_for(0, d.size(), [&](size_t i) { d[i] = tree.distance(from.vertices[i]); });
+  DistanceStats s;
+  if (!d.empty()) {
+    double sum = 0;
+    for (float x : d) sum += x;
+    s.mean = sum / static_cast<double>(d.size());
+    std::vector<float> sorted = d;
+    const size_t k = std::min(sorted.size() - 1, static_cast<size_t>(0.9 * static_cast<double>(sorted.size())));
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(k), sorted.end());
+    s.p90 = sorted[k];
+    s.max = *std::max_element(d.begin(), d.end());
+  }
+  if (per_vertex) *per_vertex = std::move(d);
+  return s;
+}
+
+}  // namespace tt::geometry
