@@ -1,0 +1,72 @@
+#include "core/pipeline/evaluate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include <opencv2/core.hpp>
+
+namespace tt::pipeline {
+
+double jaccard(const cv::Mat& a, const cv::Mat& b) {
+  CV_Assert(a.size() == b.size() && a.type() == CV_8UC1 && b.type() == CV_8UC1);
+  cv::Mat i, u;
+  cv::bitwise_and(a > 0, b > 0, i);
+  cv::bitwise_or(a > 0, b > 0, u);
+  const int nu = cv::countNonZero(u);
+  return nu == 0 ? 1.0 : static_cast<double>(cv::countNonZero(i)) / nu;
+}
+
+GroundTruthDistance ground_truth_distance(const geometry::Mesh& gt, const geometry::Mesh& model) {
+  GroundTruthDistance d;
+  d.gt_to_model = geometry::surface_distance(gt, model, &d.per_gt_vertex);
+  d.model_to_gt = geometry::surface_distance(model, gt);
+  return d;
+}
+
+nlohmann::json distance_json_mm(const GroundTruthDistance& d) {
+  auto j = [](const geometry::DistanceStats& s) {
+    return nlohmann::json{{"mean", s.mean * 1000.0}, {"p90", s.p90 * 1000.0}, {"max", s.max * 1000.0}};
+  };
+  return {{"gt_to_model", j(d.gt_to_model)}, {"model_to_gt", j(d.model_to_gt)}};
+}
+
+geometry::Mesh colour_by_distance(const geometry::Mesh& gt, const std::vector<float>& dist, float white_at_m) {
+  geometry::Mesh m = gt;
+  m.colors.resize(m.vertices.size());
+  for (size_t i = 0; i < m.vertices.size(); ++i) {
+    const float t = std::clamp(i < dist.size() ? dist[i] / white_at_m : 1.f, 0.f, 1.f);
+    const auto g = static_cast<std::uint8_t>(std::lround(255.f * t));
+    m.colors[i] = {g, g, g};
+  }
+  return m;
+}
+
+std::optional<double> joint_angle_error_deg(const body::Skeleton& a, const std::vector<Eigen::VectorXd>& pa,
+                                            const body::Skeleton& b, const std::vector<Eigen::VectorXd>& pb) {
+  std::map<std::string, int> ib;
+  {
+    int k = 0;
+    for (const auto& bone : b.bones)
+      for (const auto& d : bone.dofs) {
+        if (d.type == body::DofType::kRotation && bone.parent >= 0) ib[bone.name + "." + d.name()] = k;
+        ++k;
+      }
+  }
+  std::vector<std::pair<int, int>> pairs;
+  int k = 0;
+  for (const auto& bone : a.bones)
+    for (const auto& d : bone.dofs) {
+      auto it = ib.find(bone.name + "." + d.name());
+      if (it != ib.end() && d.type == body::DofType::kRotation) pairs.push_back({k, it->second});
+      ++k;
+    }
+  const size_t frames = std::min(pa.size(), pb.size());
+  if (pairs.empty() || frames == 0) return std::nullopt;
+  double sum = 0;
+  for (size_t t = 0; t < frames; ++t)
+    for (auto [i, j] : pairs) sum += std::abs(pa[t][i] - pb[t][j]);
+  return sum / static_cast<double>(pairs.size() * frames);
+}
+
+}  // namespace tt::pipeline
