@@ -1,0 +1,216 @@
+#include "ui/host.hpp"
+
+#include <chrono>
+#include <filesystem>
+#include <stdexcept>
+
+#include <glad/gl.h>
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <imgui_impl_glfw.h>
+#include <imgui_impl_opengl3.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/render/renderer.hpp"
+#include "core/util/error.hpp"
+#include "core/util/file_io.hpp"
+#include "ui/window_context.hpp"
+
+namespace tt::ui {
+
+namespace {
+
+// ImGui's own navigation keys mapped onto GLFW key codes, as imgui_impl_glfw 1.86 does, so the
+// headless host and the window host read the same io.KeysDown indices.
+void set_glfw_keymap(ImGuiIO& io) {
+  io.KeyMap[ImGuiKey_Tab] = GLFW_KEY_TAB;
+  io.KeyMap[ImGuiKey_LeftArrow] = GLFW_KEY_LEFT;
+  io.KeyMap[ImGuiKey_RightArrow] = GLFW_KEY_RIGHT;
+  io.KeyMap[ImGuiKey_UpArrow] = GLFW_KEY_UP;
+  io.KeyMap[ImGuiKey_DownArrow] = GLFW_KEY_DOWN;
+  io.KeyMap[ImGuiKey_PageUp] = GLFW_KEY_PAGE_UP;
+  io.KeyMap[ImGuiKey_PageDown] = GLFW_KEY_PAGE_DOWN;
+  io.KeyMap[ImGuiKey_Home] = GLFW_KEY_HOME;
+  io.KeyMap[ImGuiKey_End] = GLFW_KEY_END;
+  io.KeyMap[ImGuiKey_Insert] = GLFW_KEY_INSERT;
+  io.KeyMap[ImGuiKey_Delete] = GLFW_KEY_DELETE;
+  io.KeyMap[ImGuiKey_Backspace] = GLFW_KEY_BACKSPACE;
+  io.KeyMap[ImGuiKey_Space] = GLFW_KEY_SPACE;
+  io.KeyMap[ImGuiKey_Enter] = GLFW_KEY_ENTER;
+  io.KeyMap[ImGuiKey_Escape] = GLFW_KEY_ESCAPE;
+  io.KeyMap[ImGuiKey_KeyPadEnter] = GLFW_KEY_KP_ENTER;
+  io.KeyMap[ImGuiKey_A] = GLFW_KEY_A;
+  io.KeyMap[ImGuiKey_C] = GLFW_KEY_C;
+  io.KeyMap[ImGuiKey_V] = GLFW_KEY_V;
+  io.KeyMap[ImGuiKey_X] = GLFW_KEY_X;
+  io.KeyMap[ImGuiKey_Y] = GLFW_KEY_Y;
+  io.KeyMap[ImGuiKey_Z] = GLFW_KEY_Z;
+}
+
+void setup_imgui() {
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = nullptr;  // the layout is computed, not saved
+  io.ConfigFlags |= ImGuiConfigFlags_NavEnableKeyboard;
+  ImGui::StyleColorsDark();
+  ImGuiStyle& st = ImGui::GetStyle();
+  st.WindowRounding = 0;
+  st.FrameRounding = 2;
+  st.WindowPadding = ImVec2(6, 6);
+}
+
+cv::Mat read_back(int w, int h) {
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  cv::Mat rgba(h, w, CV_8UC4);
+  glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
+  cv::Mat bgr, flipped;
+  cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
+  cv::flip(bgr, flipped, 0);  // GL rows go bottom-up
+  return flipped;
+}
+
+class WindowHost final : public Host {
+ public:
+  WindowHost(int w, int h, const std::string& title) : ctx_(w, h, title) {
+    setup_imgui();
+    ImGui_ImplGlfw_InitForOpenGL(ctx_.window(), true);
+    ImGui_ImplOpenGL3_Init("#version 330 core");
+  }
+  ~WindowHost() override {
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext();
+  }
+  render::GlContext& context() override { return ctx_; }
+  bool headless() const override { return false; }
+  bool open() const override { return !ctx_.should_close(); }
+  void request_close() override { ctx_.request_close(); }
+  void begin_frame() override {
+    glfwPollEvents();
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    apply_synthetic_input();
+    ImGui::NewFrame();
+  }
+  void end_frame(cv::Mat* capture) override {
+    ImGui::Render();
+    int w, h;
+    ctx_.framebuffer_size(w, h);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glViewport(0, 0, w, h);
+    glClearColor(0.1f, 0.1f, 0.11f, 1.f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    if (capture) {
+      glReadBuffer(GL_BACK);
+      *capture = read_back(w, h);
+    }
+    ctx_.swap_buffers();
+  }
+  std::vector<std::string> take_dropped_paths() override { return ctx_.take_dropped_paths(); }
+  void size(int& w, int& h) const override { ctx_.framebuffer_size(w, h); }
+
+ private:
+  WindowContext ctx_;
+};
+
+class HeadlessHost final : public Host {
+ public:
+  HeadlessHost(int w, int h) : w_(w), h_(h) {
+    ctx_ = render::create_headless_context();
+    fb_ = std::make_unique<render::Framebuffer>(w, h, 0);
+    setup_imgui();
+    ImGuiIO& io = ImGui::GetIO();
+    set_glfw_keymap(io);
+    io.BackendPlatformName = "turntable_headless";
+    if (!ImGui_ImplOpenGL3_Init("#version 330 core")) {
+      ImGui::DestroyContext();
+      throw std::runtime_error("ImGui OpenGL3 backend failed to initialise on the EGL context");
+    }
+    input_.active = true;
+    last_ = std::chrono::steady_clock::now();
+  }
+  ~HeadlessHost() override {
+    ctx_->make_current();
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui::DestroyContext();
+    fb_.reset();
+  }
+  render::GlContext& context() override { return *ctx_; }
+  bool headless() const override { return true; }
+  bool open() const override { return !closed_; }
+  void request_close() override { closed_ = true; }
+  void begin_frame() override {
+    ImGuiIO& io = ImGui::GetIO();
+    io.DisplaySize = ImVec2(static_cast<float>(w_), static_cast<float>(h_));
+    io.DisplayFramebufferScale = ImVec2(1, 1);
+    const auto now = std::chrono::steady_clock::now();
+    io.DeltaTime = std::max(1e-4f, std::chrono::duration<float>(now - last_).count());
+    last_ = now;
+    ImGui_ImplOpenGL3_NewFrame();
+    apply_synthetic_input();
+    ImGui::NewFrame();
+  }
+  void end_frame(cv::Mat* capture) override {
+    ImGui::Render();
+    fb_->clear(0.1f, 0.1f, 0.11f, 1.f);
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+    fb_->bind();
+    if (capture) {
+      glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+      fb_->bind();
+      *capture = read_back(w_, h_);
+    } else {
+      glFinish();  // a frame's cost includes the (software) rasterisation
+    }
+  }
+  std::vector<std::string> take_dropped_paths() override { return {}; }
+  void size(int& w, int& h) const override {
+    w = w_;
+    h = h_;
+  }
+
+ private:
+  int w_, h_;
+  bool closed_ = false;
+  std::unique_ptr<render::GlContext> ctx_;
+  std::unique_ptr<render::Framebuffer> fb_;
+  std::chrono::steady_clock::time_point last_;
+};
+
+}  // namespace
+
+void Host::apply_synthetic_input() {
+  if (!input_.active) return;
+  ImGuiIO& io = ImGui::GetIO();
+  io.MousePos = ImVec2(input_.mouse_x, input_.mouse_y);
+  for (int i = 0; i < 3; ++i) io.MouseDown[i] = input_.mouse_down[static_cast<size_t>(i)];
+  io.MouseWheel += input_.wheel;
+  input_.wheel = 0;
+  for (size_t k = 0; k < input_.keys_down.size(); ++k) io.KeysDown[k] = input_.keys_down[k];
+  io.KeyCtrl = input_.ctrl;
+  io.KeyShift = input_.shift;
+}
+
+std::unique_ptr<Host> create_window_host(int width, int height, const std::string& title) {
+  return std::make_unique<WindowHost>(width, height, title);
+}
+
+std::unique_ptr<Host> create_headless_host(int width, int height) {
+  return std::make_unique<HeadlessHost>(width, height);
+}
+
+void save_png(const std::string& path, const cv::Mat& bgr) {
+  namespace fs = std::filesystem;
+  const fs::path p(path);
+  if (p.has_parent_path()) fs::create_directories(p.parent_path());
+  std::vector<uchar> buf;
+  if (!cv::imencode(".png", bgr, buf, {cv::IMWRITE_PNG_COMPRESSION, 9}))
+    throw std::runtime_error("cannot encode PNG " + path);
+  write_file_atomic(p, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
+}
+
+}  // namespace tt::ui

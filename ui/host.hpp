@@ -1,0 +1,58 @@
+#pragma once
+// Where the studio draws: a GLFW window or an offscreen EGL framebuffer (headless mode). Both
+// drive Dear ImGui with its OpenGL3 backend; the window host adds the GLFW backend, the headless
+// host feeds ImGuiIO itself. Synthetic input (scripts, tests) overrides ImGuiIO in both.
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/render/gl_context.hpp"
+
+namespace tt::ui {
+
+/// Mouse and keyboard state a script sets; applied to ImGuiIO at the start of every frame while
+/// `active`. Keys are GLFW key codes (the studio's ImGuiIO.KeyMap uses them in both hosts).
+struct SyntheticInput {
+  bool active = false;
+  float mouse_x = -1, mouse_y = -1;
+  std::array<bool, 3> mouse_down{};
+  float wheel = 0;                    // consumed by the next frame
+  std::array<bool, 512> keys_down{};
+  bool ctrl = false, shift = false;
+};
+
+class Host {
+ public:
+  virtual ~Host() = default;
+  virtual render::GlContext& context() = 0;
+  virtual bool headless() const = 0;
+  /// False once the operator closed the window (or request_close was called).
+  virtual bool open() const = 0;
+  virtual void request_close() = 0;
+  /// Polls events, starts the backends' frame and calls ImGui::NewFrame.
+  virtual void begin_frame() = 0;
+  /// ImGui::Render, draws the frame, presents it. When `capture` is given it receives the whole
+  /// frame as BGR, row 0 at the top.
+  virtual void end_frame(cv::Mat* capture = nullptr) = 0;
+  virtual std::vector<std::string> take_dropped_paths() = 0;
+  virtual void size(int& w, int& h) const = 0;
+
+  SyntheticInput& input() { return input_; }
+
+ protected:
+  void apply_synthetic_input();
+  SyntheticInput input_;
+};
+
+/// A visible GLFW window; throws std::runtime_error when no display or GL is available.
+std::unique_ptr<Host> create_window_host(int width, int height, const std::string& title);
+/// An offscreen EGL context and framebuffer of the given size; synthetic input is always active.
+std::unique_ptr<Host> create_headless_host(int width, int height);
+
+/// Saves a BGR image as PNG atomically (temporary file, then rename).
+void save_png(const std::string& path, const cv::Mat& bgr);
+
+}  // namespace tt::ui
