@@ -1,0 +1,220 @@
+#include "core/hull/hull_field.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Dense>
+
+#include "core/util/error.hpp"
+
+namespace tt::hull {
+
+namespace {
+constexpr double kNear = 1e-4;     // metres in front of the camera centre
+constexpr double kBehindPx = 1e6;  // value of a point behind a camera
+}  // namespace
+
+double box_sdf(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eigen::Vector3d& X) {
+  const Eigen::Vector3d c = 0.5 * (lo + hi), h = 0.5 * (hi - lo);
+  const Eigen::Vector3d q = (X - c).cwiseAbs() - h;
+  const double outside = q.cwiseMax(0.0).norm();
+  const double inside = std::min(q.maxCoeff(), 0.0);
+  return outside + inside;
+}
+
+PreparedView prepare_view(const View& v) {
+  PreparedView p;
+  const auto& cam = v.camera;
+  p.P = v.camera_from_piece.topRows<3>();
+  p.fx = cam.K(0, 0);
+  p.fy = cam.K(1, 1);
+  p.cx = cam.K(0, 2);
+  p.cy = cam.K(1, 2);
+  p.skew = cam.K(0, 1);
+  p.f_eff = std::sqrt(std::abs(p.fx * p.fy));
+  p.f_max = std::max(std::abs(p.fx), std::abs(p.fy)) + std::abs(p.skew);
+  p.dist = cam.distortion;
+  p.distorted = cam.has_distortion();
+  p.sil = v.silhouette.get();
+  if (!p.distorted) return p;
+  // Normalised rectangle covering the undistorted image, with a margin.
+  auto to_norm = [&](double u, double vv) {
+    const double yn = (vv - p.cy) / p.fy;
+    const double xn = (u - p.cx - p.skew * yn) / p.fx;
+    return capture::undistort_normalized(p.dist, Eigen::Vector2d(xn, yn));
+  };
+  Eigen::Vector2d lo(1e30, 1e30), hi(-1e30, -1e30);
+  const int steps = 32;
+  for (int s = 0; s <= steps; ++s) {
+    const double a = static_cast<double>(s) / steps;
+    const double W = cam.width - 0.5, H = cam.height - 0.5;
+    for (const Eigen::Vector2d& q : {to_norm(-0.5 + a * (W + 0.5), -0.5), to_norm(-0.5 + a * (W + 0.5), H),
+                                     to_norm(-0.5, -0.5 + a * (H + 0.5)), to_norm(W, -0.5 + a * (H + 0.5))}) {
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+  }
+  auto jac_stats = [&](const Eigen::Vector2d& l, const Eigen::Vector2d& h, double& gain, double& min_det) {
+    gain = 0;
+    min_det = 1e30;
+    const int n = 24;
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; j <= n; ++j) {
+        const Eigen::Vector2d x = l + (h - l).cwiseProduct(Eigen::Vector2d(double(i) / n, double(j) / n));
+        const double e = 1e-6;
+        Eigen::Matrix2d J;
+        J.col(0) = (capture::distort_normalized(p.dist, x + Eigen::Vector2d(e, 0)) - capture::distort_normalized(p.dist, x - Eigen::Vector2d(e, 0))) / (2 * e);
+        J.col(1) = (capture::distort_normalized(p.dist, x + Eigen::Vector2d(0, e)) - capture::distort_normalized(p.dist, x - Eigen::Vector2d(0, e))) / (2 * e);
+        const Eigen::JacobiSVD<Eigen::Matrix2d> svd(J);
+        gain = std::max(gain, svd.singularValues()(0));
+        min_det = std::min(min_det, J.determinant());
+      }
+  };
+  for (double margin : {0.15, 0.05, 0.0}) {
+    const Eigen::Vector2d m = margin * (hi - lo);
+    double gain = 0, min_det = 0;
+    jac_stats(lo - m, hi + m, gain, min_det);
+    p.valid_lo = lo - m;
+    p.valid_hi = hi + m;
+    p.gain = 1.05 * std::max(gain, 1.0);
+    if (min_det > 0) break;  // the model does not fold inside the rectangle
+  }
+  return p;
+}
+
+HullField::HullField(std::vector<Piece> pieces, double clip_m, const geometry::Box3& extra_box)
+    : pieces_(std::move(pieces)), clip_(clip_m), extra_box_(extra_box) {
+  for (const Piece& pc : pieces_) {
+    const std::string name = pc.name.empty() ? "piece" : pc.name;
+    if (pc.views.empty()) input_error("hull: " + name + " has no views");
+    Prepared pr;
+    pr.piece_from_out = pc.table0_from_piece.inverse();
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(pr.piece_from_out.topLeftCorner<3, 3>());
+    pr.scale = svd.singularValues()(0);
+    pr.has_box = pc.box.valid();
+    if (pr.has_box) {
+      pr.lo = pc.box.lo.cast<double>();
+      pr.hi = pc.box.hi.cast<double>();
+    }
+    for (size_t v = 0; v < pc.views.size(); ++v) {
+      const View& view = pc.views[v];
+      if (!view.silhouette || view.silhouette->empty())
+        input_error("hull: " + name + " view " + std::to_string(v) + " (camera " + view.camera.name + ") has no silhouette");
+      if (view.silhouette->width() != view.camera.width || view.silhouette->height() != view.camera.height)
+        input_error("hull: " + name + " view " + std::to_string(v) + ": silhouette size differs from camera " + view.camera.name + "'s");
+      pr.views.push_back(prepare_view(view));
+    }
+    prep_.push_back(std::move(pr));
+  }
+}
+
+double HullField::view_px(int p, int v, const Eigen::Vector3d& X, double* depth) const {
+  const PreparedView& pv = prep_[static_cast<size_t>(p)].views[static_cast<size_t>(v)];
+  const Eigen::Vector3d c = pv.P.leftCols<3>() * X + pv.P.col(3);
+  if (depth) *depth = c.z();
+  if (c.z() <= kNear) return kBehindPx;
+  double xn = c.x() / c.z(), yn = c.y() / c.z();
+  double extra = 0;
+  if (pv.distorted) {
+    const double qx = std::clamp(xn, pv.valid_lo.x(), pv.valid_hi.x());
+    const double qy = std::clamp(yn, pv.valid_lo.y(), pv.valid_hi.y());
+    if (qx != xn || qy != yn) extra = pv.gain * pv.f_max * std::hypot(xn - qx, yn - qy);
+    const Eigen::Vector2d d = capture::distort_normalized(pv.dist, Eigen::Vector2d(qx, qy));
+    xn = d.x();
+    yn = d.y();
+  }
+  const double u = pv.fx * xn + pv.skew * yn + pv.cx;
+  const double vv = pv.fy * yn + pv.cy;
+  return static_cast<double>(pv.sil->sample(u, vv)) + extra;
+}
+
+double HullField::piece_value(int p, const Eigen::Vector3d& X, double stop_at) const {
+  const Prepared& pr = prep_[static_cast<size_t>(p)];
+  double v = pr.has_box ? box_sdf(pr.lo, pr.hi, X) : -std::numeric_limits<double>::infinity();
+  if (v >= stop_at) return v;
+  const int nv = static_cast<int>(pr.views.size());
+  for (int i = 0; i < nv; ++i) {
+    double z = 0;
+    const double px = view_px(p, i, X, &z);
+    // Pixels to metres at the point's depth (the zero set is unchanged: each view is scaled by a
+    // positive factor), so views at different distances and the box clip share one unit.
+    const double m = px * std::max(z, kNear) / pr.views[static_cast<size_t>(i)].f_eff;
+    if (m > v) {
+      v = m;
+      if (v >= stop_at) return v;
+    }
+  }
+  return v;
+}
+
+float HullField::value(const Eigen::Vector3d& Y) const {
+  double best = clip_;
+  for (size_t p = 0; p < prep_.size(); ++p) {
+    const Eigen::Vector3d X = prep_[p].piece_from_out.topLeftCorner<3, 3>() * Y + prep_[p].piece_from_out.topRightCorner<3, 1>();
+    best = std::min(best, piece_value(static_cast<int>(p), X, best));
+  }
+  if (extra_box_.valid()) best = std::max(best, box_sdf(extra_box_.lo.cast<double>(), extra_box_.hi.cast<double>(), Y));
+  return static_cast<float>(std::clamp(best, -clip_, clip_));
+}
+
+BallClass HullField::classify_piece(int p, const Eigen::Vector3d& X, double r, double margin) const {
+  const Prepared& pr = prep_[static_cast<size_t>(p)];
+  bool all_inside = true;
+  if (pr.has_box) {
+    const double b = box_sdf(pr.lo, pr.hi, X);
+    if (b > r) return BallClass::kOutside;
+    if (b >= -r) all_inside = false;
+  }
+  const int nv = static_cast<int>(pr.views.size());
+  for (int i = 0; i < nv; ++i) {
+    const PreparedView& pv = pr.views[static_cast<size_t>(i)];
+    const Eigen::Vector3d c = pv.P.leftCols<3>() * X + pv.P.col(3);
+    const double z = c.z();
+    if (z + r <= kNear) return BallClass::kOutside;  // wholly behind the camera
+    if (z - r <= kNear) {
+      all_inside = false;
+      continue;
+    }
+    // Displacement of the normalised projection over the ball: |Δ(x/z, y/z)| <= r (1 + |n|) / (z - r).
+    const double n = std::hypot(c.x(), c.y()) / z;
+    const double r_px = margin * pv.gain * pv.f_max * r * (1.0 + n) / (z - r) + 0.5;
+    const double px = view_px(p, i, X);
+    if (px > r_px) return BallClass::kOutside;
+    if (px >= -r_px) all_inside = false;
+  }
+  return all_inside ? BallClass::kInside : BallClass::kUnknown;
+}
+
+BallClass HullField::classify(const Eigen::Vector3d& Y, double r, double margin) const {
+  bool extra_inside = true;
+  if (extra_box_.valid()) {
+    const double e = box_sdf(extra_box_.lo.cast<double>(), extra_box_.hi.cast<double>(), Y);
+    if (e > r) return BallClass::kOutside;
+    extra_inside = e < -r;
+  }
+  bool unknown = false;
+  for (size_t p = 0; p < prep_.size(); ++p) {
+    const Eigen::Vector3d X = prep_[p].piece_from_out.topLeftCorner<3, 3>() * Y + prep_[p].piece_from_out.topRightCorner<3, 1>();
+    const BallClass c = classify_piece(static_cast<int>(p), X, r * prep_[p].scale, margin);
+    if (c == BallClass::kInside) return extra_inside ? BallClass::kInside : BallClass::kUnknown;
+    if (c == BallClass::kUnknown) unknown = true;
+  }
+  return unknown ? BallClass::kUnknown : BallClass::kOutside;
+}
+
+geometry::Box3 HullField::output_box() const {
+  geometry::Box3 out;
+  for (const Piece& pc : pieces_) {
+    if (!pc.box.valid()) return geometry::Box3{};
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d x((c & 1) ? pc.box.hi.x() : pc.box.lo.x(), (c & 2) ? pc.box.hi.y() : pc.box.lo.y(),
+                              (c & 4) ? pc.box.hi.z() : pc.box.lo.z());
+      const Eigen::Vector3d y = pc.table0_from_piece.topLeftCorner<3, 3>() * x + pc.table0_from_piece.topRightCorner<3, 1>();
+      out.extend(y.cast<float>());
+    }
+  }
+  return out;
+}
+
+}  // namespace tt::hull

@@ -1,0 +1,217 @@
+#include "core/silhouette/segmentation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+#include "core/util/error.hpp"
+
+namespace tt::silhouette {
+
+namespace {
+
+double hue_distance(double a, double b) {
+  const double d = std::fmod(std::abs(a - b), 360.0);
+  return d > 180.0 ? 360.0 - d : d;
+}
+
+void check_bgr(const cv::Mat& bgr, const char* what) {
+  if (bgr.empty() || bgr.type() != CV_8UC3) input_error(std::string(what) + ": expected a non-empty 8-bit BGR image");
+}
+
+cv::Mat ellipse_kernel(int radius) {
+  return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
+}
+
+}  // namespace
+
+std::string KeyColor::name() const {
+  const double h = hue_deg;
+  if (h < 20 || h >= 330) return "red";
+  if (h < 70) return "yellow";
+  if (h < 165) return "green";
+  if (h < 195) return "cyan";
+  if (h < 265) return "blue";
+  return "magenta";
+}
+
+std::optional<KeyColor> learn_key_color(const cv::Mat& bgr) {
+  check_bgr(bgr, "learn_key_color");
+  cv::Mat hsv;
+  bgr.convertTo(hsv, CV_32FC3, 1.0 / 255.0);
+  cv::cvtColor(hsv, hsv, cv::COLOR_BGR2HSV);  // H 0..360, S and V 0..1
+  const int band = std::max(2, static_cast<int>(std::lround(0.02 * std::min(bgr.cols, bgr.rows))));
+  std::vector<cv::Vec3f> px;
+  for (int y = 0; y < hsv.rows; ++y) {
+    const cv::Vec3f* row = hsv.ptr<cv::Vec3f>(y);
+    const bool edge_row = y < band || y >= hsv.rows - band;
+    for (int x = 0; x < hsv.cols; ++x)
+      if (edge_row || x < band || x >= hsv.cols - band) px.push_back(row[x]);
+  }
+  if (px.empty()) return std::nullopt;
+  // Saturated, not-too-dark pixels vote for the key hue (circular mean).
+  std::vector<cv::Vec3f> sat;
+  for (const auto& p : px)
+    if (p[1] > 0.25f && p[2] > 0.08f) sat.push_back(p);
+  if (sat.size() < px.size() / 2) return std::nullopt;
+  double cs = 0, sn = 0;
+  for (const auto& p : sat) {
+    cs += std::cos(p[0] * M_PI / 180.0);
+    sn += std::sin(p[0] * M_PI / 180.0);
+  }
+  double mean = std::atan2(sn, cs) * 180.0 / M_PI;
+  if (mean < 0) mean += 360.0;
+  // Refine on the pixels near the mean, then measure their spread.
+  std::vector<cv::Vec3f> in;
+  for (const auto& p : sat)
+    if (hue_distance(p[0], mean) < 30.0) in.push_back(p);
+  const double share = static_cast<double>(in.size()) / static_cast<double>(px.size());
+  if (share < 0.6) return std::nullopt;
+  double var = 0;
+  std::vector<float> s, v;
+  for (const auto& p : in) {
+    const double d = hue_distance(p[0], mean);
+    var += d * d;
+    s.push_back(p[1]);
+    v.push_back(p[2]);
+  }
+  var /= static_cast<double>(in.size());
+  auto quantile = [](std::vector<float>& a, double q) {
+    const size_t k = static_cast<size_t>(q * static_cast<double>(a.size() - 1));
+    std::nth_element(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(k), a.end());
+    return static_cast<double>(a[k]);
+  };
+  KeyColor key;
+  key.hue_deg = mean;
+  key.hue_tol_deg = std::clamp(3.0 * std::sqrt(var), 12.0, 30.0);
+  key.min_sat = std::max(0.15, 0.45 * quantile(s, 0.05));
+  key.min_val = std::max(0.03, 0.3 * quantile(v, 0.05));
+  key.border_fraction = share;
+  return key;
+}
+
+cv::Mat key_foreground(const cv::Mat& bgr, const KeyColor& key, const SegmentOptions& opt) {
+  check_bgr(bgr, "key_foreground");
+  cv::Mat hsv;
+  bgr.convertTo(hsv, CV_32FC3, 1.0 / 255.0);
+  cv::cvtColor(hsv, hsv, cv::COLOR_BGR2HSV);
+  cv::Mat fg(bgr.size(), CV_8UC1);
+  const double tol = key.hue_tol_deg * opt.key_tolerance;
+  for (int y = 0; y < hsv.rows; ++y) {
+    const cv::Vec3f* row = hsv.ptr<cv::Vec3f>(y);
+    std::uint8_t* out = fg.ptr<std::uint8_t>(y);
+    for (int x = 0; x < hsv.cols; ++x) {
+      const cv::Vec3f& p = row[x];
+      const bool background = p[1] >= key.min_sat && p[2] >= key.min_val && hue_distance(p[0], key.hue_deg) <= tol;
+      out[x] = background ? 0 : 255;
+    }
+  }
+  return fg;
+}
+
+cv::Mat difference_foreground(const cv::Mat& bgr, const cv::Mat& background, const SegmentOptions& opt) {
+  check_bgr(bgr, "difference_foreground");
+  check_bgr(background, "difference_foreground (background)");
+  if (bgr.size() != background.size()) input_error("difference_foreground: image and background sizes differ");
+  cv::Mat a, b;
+  bgr.convertTo(a, CV_32FC3, 1.0 / 255.0);
+  background.convertTo(b, CV_32FC3, 1.0 / 255.0);
+  cv::cvtColor(a, a, cv::COLOR_BGR2Lab);
+  cv::cvtColor(b, b, cv::COLOR_BGR2Lab);
+  cv::Mat d(bgr.size(), CV_32FC1);
+  const float wl = static_cast<float>(opt.diff_luma_weight);
+  for (int y = 0; y < a.rows; ++y) {
+    const cv::Vec3f* pa = a.ptr<cv::Vec3f>(y);
+    const cv::Vec3f* pb = b.ptr<cv::Vec3f>(y);
+    float* pd = d.ptr<float>(y);
+    for (int x = 0; x < a.cols; ++x) {
+      const cv::Vec3f e = pa[x] - pb[x];
+      pd[x] = std::sqrt(wl * wl * e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    }
+  }
+  double thr = opt.diff_threshold;
+  if (thr <= 0) {
+    cv::Mat d8;
+    d.convertTo(d8, CV_8UC1, 2.0);  // 0.5 Lab units per level, saturating at 127.5
+    cv::Mat tmp;
+    thr = cv::threshold(d8, tmp, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU) / 2.0;
+    thr = std::clamp(thr, 8.0, 30.0);
+  }
+  cv::Mat fg;
+  cv::compare(d, cv::Scalar(thr), fg, cv::CMP_GT);
+  return fg;
+}
+
+cv::Mat keep_largest_components(const cv::Mat& mask, double min_fraction) {
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  cv::Mat out = cv::Mat::zeros(mask.size(), CV_8UC1);
+  if (n <= 1) return out;
+  int largest = 0;
+  for (int l = 1; l < n; ++l) largest = std::max(largest, stats.at<int>(l, cv::CC_STAT_AREA));
+  std::vector<std::uint8_t> keep(static_cast<size_t>(n), 0);
+  for (int l = 1; l < n; ++l)
+    keep[static_cast<size_t>(l)] = stats.at<int>(l, cv::CC_STAT_AREA) >= min_fraction * largest ? 255 : 0;
+  for (int y = 0; y < mask.rows; ++y) {
+    const int* lab = labels.ptr<int>(y);
+    std::uint8_t* o = out.ptr<std::uint8_t>(y);
+    for (int x = 0; x < mask.cols; ++x) o[x] = keep[static_cast<size_t>(lab[x])];
+  }
+  return out;
+}
+
+cv::Mat fill_holes(const cv::Mat& mask, double max_area_px) {
+  cv::Mat bg;
+  cv::compare(mask, cv::Scalar(128), bg, cv::CMP_LT);
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(bg, labels, stats, centroids, 4, CV_32S);
+  std::vector<std::uint8_t> fill(static_cast<size_t>(n), 0);
+  for (int l = 1; l < n; ++l) {
+    const int x = stats.at<int>(l, cv::CC_STAT_LEFT), y = stats.at<int>(l, cv::CC_STAT_TOP);
+    const int w = stats.at<int>(l, cv::CC_STAT_WIDTH), h = stats.at<int>(l, cv::CC_STAT_HEIGHT);
+    const bool touches_border = x == 0 || y == 0 || x + w == mask.cols || y + h == mask.rows;
+    const double area = stats.at<int>(l, cv::CC_STAT_AREA);
+    fill[static_cast<size_t>(l)] = !touches_border && (max_area_px < 0 || area <= max_area_px);
+  }
+  cv::Mat out;
+  cv::compare(mask, cv::Scalar(128), out, cv::CMP_GE);
+  for (int y = 0; y < mask.rows; ++y) {
+    const int* lab = labels.ptr<int>(y);
+    std::uint8_t* o = out.ptr<std::uint8_t>(y);
+    for (int x = 0; x < mask.cols; ++x)
+      if (fill[static_cast<size_t>(lab[x])]) o[x] = 255;
+  }
+  return out;
+}
+
+cv::Mat clean_mask(const cv::Mat& raw, const SegmentOptions& opt) {
+  if (raw.empty() || raw.type() != CV_8UC1) input_error("clean_mask: expected an 8-bit single-channel mask");
+  cv::Mat m;
+  cv::compare(raw, cv::Scalar(128), m, cv::CMP_GE);
+  if (opt.open_px > 0) cv::morphologyEx(m, m, cv::MORPH_OPEN, ellipse_kernel(opt.open_px));
+  if (opt.close_px > 0) {
+    // Close with a border of background so that the closing does not glue to the image edge.
+    const int r = opt.close_px;
+    cv::Mat padded;
+    cv::copyMakeBorder(m, padded, r, r, r, r, cv::BORDER_CONSTANT, cv::Scalar(0));
+    cv::morphologyEx(padded, padded, cv::MORPH_CLOSE, ellipse_kernel(r));
+    m = padded(cv::Rect(r, r, m.cols, m.rows)).clone();
+  }
+  m = keep_largest_components(m, opt.min_component_fraction);
+  if (opt.max_hole_fraction != 0) {
+    const double area = cv::countNonZero(m);
+    m = fill_holes(m, opt.max_hole_fraction < 0 ? -1.0 : opt.max_hole_fraction * area);
+  }
+  return m;
+}
+
+cv::Mat segment_image(const cv::Mat& bgr, const cv::Mat& background, const std::optional<KeyColor>& key,
+                      const SegmentOptions& opt) {
+  if (!background.empty()) return clean_mask(difference_foreground(bgr, background, opt), opt);
+  if (!key) input_error("segment_image: no background image and no key colour");
+  return clean_mask(key_foreground(bgr, *key, opt), opt);
+}
+
+}  // namespace tt::silhouette
