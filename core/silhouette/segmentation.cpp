@@ -133,11 +133,18 @@ cv::Mat difference_foreground(const cv::Mat& bgr, const cv::Mat& background, con
   }
   double thr = opt.diff_threshold;
   if (thr <= 0) {
-    cv::Mat d8;
-    d.convertTo(d8, CV_8UC1, 2.0);  // 0.5 Lab units per level, saturating at 127.5
-    cv::Mat tmp;
-    thr = cv::threshold(d8, tmp, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU) / 2.0;
-    thr = std::clamp(thr, 8.0, 30.0);
+    // Noise-adaptive: most pixels show the empty table, so the median difference measures the
+    // sensor noise and small misregistration; the subject stands well above it.
+    std::vector<int> hist(1001, 0);
+    for (int y = 0; y < d.rows; ++y) {
+      const float* pd = d.ptr<float>(y);
+      for (int x = 0; x < d.cols; ++x) ++hist[static_cast<size_t>(std::min(1000.f, pd[x] * 10.f))];
+    }
+    const long long half = static_cast<long long>(d.total()) / 2;
+    long long acc = 0;
+    int med = 0;
+    while (med < 1000 && (acc += hist[static_cast<size_t>(med)]) < half) ++med;
+    thr = std::clamp(4.0 * med / 10.0, 5.0, 25.0);
   }
   cv::Mat fg;
   cv::compare(d, cv::Scalar(thr), fg, cv::CMP_GT);

@@ -15,8 +15,9 @@ struct SegmentOptions {
   double min_component_fraction = 0.05; // keep components with area >= this x the largest's
   double max_hole_fraction = 0.01;      // fill enclosed background holes smaller than this x the
                                         // foreground area (0 = none, < 0 = every hole)
-  double diff_threshold = 0;            // background difference threshold (Lab units; 0 = automatic)
-  double diff_luma_weight = 0.5;        // weight of lightness in the difference (shadows)
+  double diff_threshold = 0;            // background difference threshold (Lab units; 0 = automatic:
+                                        // 4 x the median difference, clamped to [5, 25])
+  double diff_luma_weight = 0.8;        // weight of lightness in the difference (< 1 tolerates shadows)
   double key_tolerance = 1.0;           // scales the key's hue tolerance
 };
 
@@ -38,7 +39,7 @@ std::optional<KeyColor> learn_key_color(const cv::Mat& bgr);
 cv::Mat key_foreground(const cv::Mat& bgr, const KeyColor& key, const SegmentOptions& opt = {});
 
 /// Raw foreground of pixels that differ from the clean plate (CIE Lab distance with the
-/// lightness down-weighted, threshold given or by Otsu clamped to [8, 30]).
+/// lightness down-weighted; threshold given or noise-adaptive).
 cv::Mat difference_foreground(const cv::Mat& bgr, const cv::Mat& background, const SegmentOptions& opt = {});
 
 /// Keeps components (8-connected) with area >= min_fraction x the largest one's.

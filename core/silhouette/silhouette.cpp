@@ -6,49 +6,81 @@
 
 namespace tt::silhouette {
 
-cv::Mat signed_distance(const cv::Mat& mask) {
-  if (mask.empty() || mask.type() != CV_8UC1) input_error("signed_distance: mask must be a non-empty 8-bit single-channel image");
+namespace {
+
+// Signed distance of a mask that already has a background frame (so it has a boundary unless empty).
+cv::Mat signed_distance_framed(const cv::Mat& framed) {
   cv::Mat inside, outside;
-  cv::threshold(mask, inside, 127, 255, cv::THRESH_BINARY);
+  cv::threshold(framed, inside, 127, 255, cv::THRESH_BINARY);
   cv::bitwise_not(inside, outside);
-  const int n_in = cv::countNonZero(inside);
-  const int n_total = mask.rows * mask.cols;
-  cv::Mat sdf(mask.size(), CV_32FC1);
-  // Degenerate masks: no boundary at all. Use a large constant of the right sign.
-  const float kFar = static_cast<float>(mask.rows + mask.cols);
-  if (n_in == 0) {
-    sdf.setTo(kFar);
-    return sdf;
-  }
-  if (n_in == n_total) {
-    sdf.setTo(-kFar);
+  cv::Mat sdf(framed.size(), CV_32FC1);
+  if (cv::countNonZero(inside) == 0) {  // no subject at all: far outside everywhere
+    sdf.setTo(static_cast<float>(framed.rows + framed.cols));
     return sdf;
   }
   cv::Mat d_out, d_in;  // distance of outside pixels to the nearest inside pixel, and vice versa
   cv::distanceTransform(outside, d_out, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
   cv::distanceTransform(inside, d_in, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
-  for (int y = 0; y < mask.rows; ++y) {
+  for (int y = 0; y < framed.rows; ++y) {
     const std::uint8_t* m = inside.ptr<std::uint8_t>(y);
     const float* o = d_out.ptr<float>(y);
     const float* i = d_in.ptr<float>(y);
     float* s = sdf.ptr<float>(y);
-    for (int x = 0; x < mask.cols; ++x) s[x] = m[x] ? 0.5f - i[x] : o[x] - 0.5f;
+    for (int x = 0; x < framed.cols; ++x) s[x] = m[x] ? 0.5f - i[x] : o[x] - 0.5f;
   }
   return sdf;
 }
 
-Silhouette Silhouette::from_mask(const cv::Mat& mask) { return from_sdf(signed_distance(mask)); }
+cv::Mat framed_mask(const cv::Mat& mask) {
+  if (mask.empty() || mask.type() != CV_8UC1) input_error("signed_distance: mask must be a non-empty 8-bit single-channel image");
+  cv::Mat framed;
+  cv::copyMakeBorder(mask, framed, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  return framed;
+}
+
+}  // namespace
+
+cv::Mat signed_distance(const cv::Mat& mask) {
+  return signed_distance_framed(framed_mask(mask))(cv::Rect(1, 1, mask.cols, mask.rows)).clone();
+}
+
+Silhouette Silhouette::from_mask(const cv::Mat& mask) {
+  Silhouette s;
+  auto p = std::make_shared<const cv::Mat>(signed_distance_framed(framed_mask(mask)));
+  s.data_ = p->ptr<float>(0);
+  s.stride_ = static_cast<std::ptrdiff_t>(p->step1());
+  s.pw_ = p->cols;
+  s.ph_ = p->rows;
+  s.w_ = mask.cols;
+  s.h_ = mask.rows;
+  s.sdf_ = (*p)(cv::Rect(1, 1, s.w_, s.h_));
+  s.padded_ = std::move(p);
+  return s;
+}
 
 Silhouette Silhouette::from_sdf(cv::Mat sdf) {
   if (sdf.empty() || sdf.type() != CV_32FC1) input_error("Silhouette::from_sdf: field must be a non-empty CV_32FC1 image");
-  if (!sdf.isContinuous()) sdf = sdf.clone();
+  cv::Mat framed;
+  cv::copyMakeBorder(sdf, framed, 1, 1, 1, 1, cv::BORDER_REPLICATE);
+  auto frame = [&](int y, int x) { framed.at<float>(y, x) = std::max(framed.at<float>(y, x) + 1.f, 0.5f); };
+  for (int x = 0; x < framed.cols; ++x) {
+    frame(0, x);
+    frame(framed.rows - 1, x);
+  }
+  for (int y = 1; y + 1 < framed.rows; ++y) {
+    frame(y, 0);
+    frame(y, framed.cols - 1);
+  }
   Silhouette s;
-  auto p = std::make_shared<const cv::Mat>(std::move(sdf));
+  auto p = std::make_shared<const cv::Mat>(std::move(framed));
   s.data_ = p->ptr<float>(0);
   s.stride_ = static_cast<std::ptrdiff_t>(p->step1());
-  s.w_ = p->cols;
-  s.h_ = p->rows;
-  s.sdf_ = std::move(p);
+  s.pw_ = p->cols;
+  s.ph_ = p->rows;
+  s.w_ = sdf.cols;
+  s.h_ = sdf.rows;
+  s.sdf_ = (*p)(cv::Rect(1, 1, s.w_, s.h_));
+  s.padded_ = std::move(p);
   return s;
 }
 
@@ -60,12 +92,12 @@ Silhouette Silhouette::grown(float px) const {
 
 cv::Mat Silhouette::mask() const {
   cv::Mat m;
-  if (!sdf_) return m;
-  cv::compare(*sdf_, cv::Scalar(grow_), m, cv::CMP_LT);
+  if (!padded_) return m;
+  cv::compare(sdf_, cv::Scalar(grow_), m, cv::CMP_LT);
   return m;
 }
 
-int Silhouette::area_px() const { return sdf_ ? cv::countNonZero(mask()) : 0; }
+int Silhouette::area_px() const { return padded_ ? cv::countNonZero(mask()) : 0; }
 
 namespace {
 void check_pair(const cv::Mat& a, const cv::Mat& b, const char* what) {
