@@ -76,11 +76,13 @@ inline double segment_distance(const Eigen::Vector3d& p, const Segment& s) {
   return (s.a + t * ab - p).norm();
 }
 
-/// Procedural albedo (BGR 0..255) of a rest-shape point: smooth colour waves plus bands.
+/// Procedural albedo (RGB 0..255) of a rest-shape point: smooth colour waves plus a soft checker.
 inline std::array<std::uint8_t, 3> fixture_albedo(const Eigen::Vector3f& p) {
-  const double r = 0.5 + 0.35 * std::sin(7.0 * p.z() + 1.0);
-  const double g = 0.5 + 0.3 * std::sin(6.0 * p.x() + 5.0 * p.y()) * std::cos(2.0 * p.z());
-  const double b = 0.5 + 0.3 * std::cos(4.0 * p.z() - 5.0 * p.x() + 3.0 * p.y());
+  // A soft checker (10 cm x 12 cm cells): seams and blur would show on it.
+  const double checker = std::tanh(3.0 * std::sin(2.0 * M_PI * p.z() / 0.1)) * std::tanh(3.0 * std::sin(2.0 * M_PI * (p.x() + p.y()) / 0.12));
+  const double r = 0.5 + 0.3 * std::sin(7.0 * p.z() + 1.0) + 0.15 * checker;
+  const double g = 0.5 + 0.25 * std::sin(6.0 * p.x() + 5.0 * p.y()) * std::cos(2.0 * p.z());
+  const double b = 0.5 + 0.25 * std::cos(4.0 * p.z() - 5.0 * p.x() + 3.0 * p.y()) - 0.15 * checker;
   auto q = [](double v) { return static_cast<std::uint8_t>(std::clamp(std::lround(v * 255.0), 0L, 255L)); };
   return {q(r), q(g), q(b)};  // mesh colours are RGB
 }
