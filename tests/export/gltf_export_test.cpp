@@ -22,6 +22,7 @@
 #include "core/texture/atlas_raster.hpp"
 #include "core/util/error.hpp"
 #include "tests/test_support.hpp"
+#include "tests/export/validator.hpp"
 #include "tests/texture/textured_fixture.hpp"
 
 using namespace tt;
@@ -67,32 +68,6 @@ const Demo& demo() {
   return d;
 }
 
-std::string node_modules() {
-  if (const char* e = std::getenv("TT_NODE_MODULES"); e && *e) return e;
-  return (test::source_dir() / ".cache/node/node_modules").string();
-}
-
-/// Runs the validator; returns false (with why) when node or the module is missing.
-bool run_validator(const fs::path& glb, nlohmann::json& report, std::string& why) {
-  if (std::system("command -v node >/dev/null 2>&1") != 0) {
-    why = "node is not installed";
-    return false;
-  }
-  const std::string mods = node_modules();
-  if (!fs::exists(fs::path(mods) / "gltf-validator" / "package.json")) {
-    why = "gltf-validator not found under " + mods + " (run ./turntable setup or set TT_NODE_MODULES)";
-    return false;
-  }
-  const std::string cmd = "node '" + (test::source_dir() / "tests/export/validate_gltf.js").string() + "' '" + mods + "' '" +
-                          glb.string() + "'";
-  std::unique_ptr<FILE, int (*)(FILE*)> p(popen(cmd.c_str(), "r"), pclose);
-  std::string out;
-  char buf[4096];
-  while (p && fgets(buf, sizeof buf, p.get())) out += buf;
-  report = nlohmann::json::parse(out);
-  return true;
-}
-
 template <typename T>
 const T* accessor_data(const tinygltf::Model& m, int acc) {
   const auto& a = m.accessors[acc];
@@ -120,7 +95,7 @@ TEST(GltfExport, ValidatorReportsNoErrorsOrWarnings) {
   for (const char* f : {"model.glb", "still.glb"}) {
     nlohmann::json rep;
     std::string why;
-    if (!run_validator(dir / f, rep, why)) GTEST_SKIP() << "glTF validator skipped: " << why;
+    if (!test::run_gltf_validator(dir / f, rep, why)) GTEST_SKIP() << "glTF validator skipped: " << why;
     std::printf("validator %s: %d errors, %d warnings, %d infos, %d hints\n", f, rep["errors"].get<int>(),
                 rep["warnings"].get<int>(), rep["infos"].get<int>(), rep["hints"].get<int>());
     for (const auto& m : rep["messages"]) std::printf("  %s\n", m.get<std::string>().c_str());
