@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/body/bone_heat.hpp"
 #include "core/body/default_skeleton.hpp"
 #include "core/body/rigged_body.hpp"
 #include "core/body/skeleton_fit.hpp"
@@ -144,4 +145,19 @@ TEST(Fit, MakeHumanAPoseMatchesRigJoints) {
               100 * mean, 100 * worst, worst_name.c_str(), 100 * r.mean_error_m, r.iterations);
   EXPECT_LT(mean, 0.04);
   EXPECT_LT(worst, 0.08);
+
+  // The paper's next step: bone heat in the fitted pose, then the rest mesh by the inverse of
+  // Eq. 2; posing it by θ_pose gives the body back.
+  const auto heat = bone_heat_weights(mh.model.rest, r.skeleton, r.theta);
+  for (const auto& w : heat.report.warnings) std::printf("  %s\n", w.c_str());
+  std::printf("default skeleton bone heat on MakeHuman: %.2f s, %d vertices without a visible bone\n",
+              heat.report.seconds_visibility + heat.report.seconds_factor + heat.report.seconds_solve,
+              heat.report.vertices_without_visible_bone);
+  SkinnedModel model{r.skeleton, mh.model.rest, heat.weights};
+  model.rest.vertices = unpose_vertices(r.skeleton, mh.model.rest.vertices, heat.weights, r.theta);
+  const auto back = pose_mesh(model, r.theta);
+  double worst_v = 0;
+  for (size_t k = 0; k < back.vertices.size(); ++k)
+    worst_v = std::max(worst_v, static_cast<double>((back.vertices[k] - mh.model.rest.vertices[k]).norm()));
+  EXPECT_LT(worst_v, 1e-4);
 }
