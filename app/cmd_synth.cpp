@@ -42,7 +42,7 @@ tt::app::Registrar reg(
         o.seed = a->seed;
         o.noise = tt::synth::parse_noise(a->noise);
         o.shared_data = app_shared_data();
-        const auto r = tt::synth::generate(o, a->out, tt::app::cli_job(a->quiet || a->json));
+        const auto r = tt::synth::generate(o, a->out, tt::app::cli_job(a->quiet));
         tt::app::end_progress();
         if (a->json) {
           std::cout << r.to_json().dump(2) << "\n";
