@@ -1,0 +1,22 @@
+#pragma once
+// A small demo capture and project for the studio tests: a box figure skinned rigidly to the
+// default skeleton, three cameras (two reconstruct, one holdout) around a rotating turntable,
+// rendered with the core renderer. The project holds the figure as its final model with poses
+// that differ slightly from the captured ones, so every overlay colour appears.
+#include <filesystem>
+
+#include "core/body/skinning.hpp"
+
+namespace tt::test {
+
+struct DemoPaths {
+  std::filesystem::path capture, project;
+};
+
+/// The box figure on a skeleton (one box per bone longer than 2 cm; weight 1 to its bone).
+body::SkinnedModel box_figure(const body::Skeleton& s);
+
+/// Writes the capture into `dir`/capture and its project into `dir`/capture.project.
+DemoPaths make_demo(const std::filesystem::path& dir, int frames = 6, int width = 320, int height = 240);
+
+}  // namespace tt::test

@@ -1,0 +1,183 @@
+// Skeleton editing, jobs, script parsing, report series and view maths: the studio's logic
+// without a window.
+#include <chrono>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "core/body/default_skeleton.hpp"
+#include "core/util/error.hpp"
+#include "tests/test_support.hpp"
+#include "ui/job_runner.hpp"
+#include "ui/report_series.hpp"
+#include "ui/script.hpp"
+#include "ui/skeleton_editor.hpp"
+#include "ui/view_math.hpp"
+
+namespace {
+
+using tt::pipeline::PlacedSkeleton;
+using tt::ui::SkeletonEditor;
+
+PlacedSkeleton default_placed() {
+  PlacedSkeleton s{tt::body::default_skeleton(), {}, "auto"};
+  s.pose = s.skeleton.zero_pose();
+  return s;
+}
+
+TEST(SkeletonEditor, MovingAJointPutsItOnTheTargetAndKeepsTheOthers) {
+  SkeletonEditor ed;
+  ed.open(default_placed(), {});
+  const int b = ed.current().skeleton.bone_index("radius_l");
+  const auto before = ed.joints();
+  const Eigen::Vector3d target = before[b] + Eigen::Vector3d(0.03, -0.02, 0.05);
+  ed.move_joint(b, target, tt::ui::MoveMode::kOffset);
+  const auto after = ed.joints();
+  EXPECT_LT((after[b] - target).norm(), 1e-12);
+  const int parent = ed.current().skeleton.bones[b].parent;
+  EXPECT_LT((after[parent] - before[parent]).norm(), 1e-12);  // the elbow's parent stays
+  EXPECT_LT((ed.tips()[parent] - target).norm(), 1e-12);      // and its tip follows the joint
+  EXPECT_EQ(ed.current().source, "edited");
+  // The root moves by its translation freedoms, carrying everything.
+  const Eigen::Vector3d shift(0.1, 0.0, -0.02);
+  ed.move_joint(0, after[0] + shift, tt::ui::MoveMode::kOffset);
+  const auto moved = ed.joints();
+  for (size_t i = 0; i < moved.size(); ++i) EXPECT_LT((moved[i] - after[i] - shift).norm(), 1e-12) << i;
+}
+
+TEST(SkeletonEditor, ScaleMirrorUndoRedoReset) {
+  SkeletonEditor ed;
+  ed.open(default_placed(), {});
+  const auto& sk0 = ed.current().skeleton;
+  const int hl = sk0.bone_index("humerus_l"), hr = sk0.bone_index("humerus_r"), rl = sk0.bone_index("radius_l"),
+            rr = sk0.bone_index("radius_r");
+  const auto j0 = ed.joints();
+  const double len = (j0[rl] - j0[hl]).norm(), len_r = (j0[rr] - j0[hr]).norm();
+  ed.scale_bone(hl, 1.2);
+  EXPECT_NEAR((ed.joints()[rl] - ed.joints()[hl]).norm(), 1.2 * len, 1e-9);
+  // Mirror left to right: the right elbow becomes the reflection of the left one, so the two
+  // upper arms have the same length again.
+  ed.mirror(true);
+  const auto j2 = ed.joints();
+  EXPECT_NEAR((j2[rr] - j2[hr]).norm(), (j2[rl] - j2[hl]).norm(), 1e-9);
+  EXPECT_TRUE(ed.can_undo());
+  ed.undo();
+  EXPECT_NEAR((ed.joints()[rr] - ed.joints()[hr]).norm(), len_r, 1e-9);
+  ed.redo();
+  EXPECT_NEAR((ed.joints()[rr] - ed.joints()[hr]).norm(), 1.2 * len, 1e-9);
+  ed.reset();
+  for (size_t i = 0; i < j0.size(); ++i) EXPECT_LT((ed.joints()[i] - j0[i]).norm(), 1e-15);
+  EXPECT_EQ(ed.current().source, "auto");
+  ed.undo();  // reset is undoable
+  EXPECT_NEAR((ed.joints()[rr] - ed.joints()[hr]).norm(), 1.2 * len, 1e-9);
+}
+
+TEST(SkeletonEditor, EveryCommittedEditIsSavedAndReloadsExactly) {
+  tt::test::TempDir dir;
+  const auto file = dir / "skeleton.json";
+  SkeletonEditor ed;
+  ed.open(default_placed(), file);
+  EXPECT_FALSE(std::filesystem::exists(file));  // opening saves nothing
+  const int b = ed.current().skeleton.bone_index("tibia_r");
+  ed.begin_drag(b);
+  ed.drag_to(ed.joints()[b] + Eigen::Vector3d(0.0123456789, 0.01, -0.0071), tt::ui::MoveMode::kOffset);
+  EXPECT_EQ(ed.saves(), 0);  // a drag in progress is not saved
+  ed.end_drag();
+  EXPECT_EQ(ed.saves(), 1);
+  const auto back = tt::pipeline::load_placed_skeleton(file);
+  EXPECT_EQ(back.source, "edited");
+  EXPECT_EQ(back.pose, ed.current().pose);
+  ASSERT_EQ(back.skeleton.bone_count(), ed.current().skeleton.bone_count());
+  for (int i = 0; i < back.skeleton.bone_count(); ++i) {
+    EXPECT_EQ(back.skeleton.bones[i].rest_offset, ed.current().skeleton.bones[i].rest_offset) << i;
+    EXPECT_EQ(back.skeleton.bones[i].tip, ed.current().skeleton.bones[i].tip) << i;
+  }
+  ed.undo();
+  EXPECT_EQ(ed.saves(), 2);  // what is shown is what is saved
+  EXPECT_EQ(tt::pipeline::load_placed_skeleton(file).source, "auto");
+}
+
+TEST(JobRunner, ReportsProgressCancelsPromptlyAndKeepsErrors) {
+  tt::ui::JobRunner jobs;
+  ASSERT_TRUE(jobs.start("spin", [](const tt::JobContext& ctx) {
+    for (int i = 0;; ++i) {
+      ctx.check_stop();
+      ctx.report(std::min(0.99, i / 1000.0), "spin", "step " + std::to_string(i));
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }));
+  EXPECT_FALSE(jobs.start("second", [](const tt::JobContext&) {}));  // one at a time
+  std::this_thread::sleep_for(std::chrono::milliseconds(60));
+  auto st = jobs.status();
+  EXPECT_EQ(st.state, tt::ui::JobState::kRunning);
+  EXPECT_GT(st.fraction, 0.0);
+  EXPECT_EQ(st.phase, "spin");
+  ASSERT_TRUE(st.remaining_s.has_value());
+  jobs.cancel();
+  ASSERT_TRUE(jobs.wait_for(std::chrono::milliseconds(500)));
+  st = jobs.status();
+  EXPECT_EQ(st.state, tt::ui::JobState::kCancelled);
+  ASSERT_TRUE(st.stop_latency_s.has_value());
+  EXPECT_LT(*st.stop_latency_s, 0.1);
+  ASSERT_TRUE(jobs.start("bad", [](const tt::JobContext&) { tt::input_error("capture.json: key \"frames\" missing"); }));
+  ASSERT_TRUE(jobs.wait_for(std::chrono::milliseconds(500)));
+  EXPECT_EQ(jobs.status().state, tt::ui::JobState::kFailed);
+  EXPECT_NE(jobs.status().error.find("frames"), std::string::npos);
+}
+
+TEST(Script, ParsesCommandsAndRejectsBadLines) {
+  const auto cmds = tt::ui::parse_script("# demo\nopen /tmp/x\nframe 3\ndrag_joint_image L 10 -5  # drag\n\nquit\n", "s.txt");
+  ASSERT_EQ(cmds.size(), 4u);
+  EXPECT_EQ(cmds[2].name, "drag_joint_image");
+  EXPECT_EQ(cmds[2].args[2], "-5");
+  EXPECT_EQ(cmds[2].line, 4);
+  EXPECT_THROW(tt::ui::parse_script("jump 3\n", "s.txt"), tt::InputError);
+  EXPECT_THROW(tt::ui::parse_script("frame\n", "s.txt"), tt::InputError);
+  EXPECT_THROW(tt::ui::parse_script("wait_ms soon\n", "s.txt"), tt::InputError);
+  EXPECT_THROW(tt::ui::parse_script("key f1\n", "s.txt"), tt::InputError);
+  EXPECT_DOUBLE_EQ(tt::ui::percentile({5, 1, 4, 2, 3}, 95), 5);
+  EXPECT_DOUBLE_EQ(tt::ui::percentile({5, 1, 4, 2, 3}, 50), 3);
+}
+
+TEST(ReportSeries, FindsArraysAndFieldsOfObjectArrays) {
+  const auto j = nlohmann::json::parse(R"({"iterations":[{"k":0,"energy":3.0},{"k":1,"energy":2.0}],
+     "heldout_jaccard":{"per_frame":[0.9,0.92,0.95],"mean":0.923},"name":"demo"})");
+  const auto s = tt::ui::find_series(j);
+  const auto* e = tt::ui::pick_series(s, {"energy"});
+  ASSERT_NE(e, nullptr);
+  EXPECT_EQ(e->path, "iterations.energy");
+  EXPECT_EQ(e->values, (std::vector<float>{3.f, 2.f}));
+  const auto* jac = tt::ui::pick_series(s, {"jaccard", "frame"});
+  ASSERT_NE(jac, nullptr);
+  EXPECT_EQ(jac->values.size(), 3u);
+  const auto sc = tt::ui::find_scalars(j);
+  EXPECT_NE(std::find(sc.begin(), sc.end(), std::pair<std::string, std::string>{"name", "demo"}), sc.end());
+}
+
+TEST(ViewMath, MovingInTheImagePlaneLandsOnThePixelAtTheSameDepth) {
+  tt::capture::Camera cam;
+  cam.width = 800;
+  cam.height = 600;
+  cam.K << 700, 0.5, 401, 0, 690, 297, 0, 0, 1;
+  cam.distortion = {-0.2, 0.05, 0.001, -0.002, 0.0};
+  Eigen::Matrix4d cfp = Eigen::Matrix4d::Identity();
+  cfp.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.2, 1, 0.1).normalized()).toRotationMatrix();
+  cfp.topRightCorner<3, 1>() = Eigen::Vector3d(0.1, -0.2, 3.0);
+  const Eigen::Vector3d X(0.2, 0.1, 0.4);
+  const Eigen::Vector2d target(520.5, 240.25);
+  const auto Y = tt::ui::move_in_image_plane(cam, cfp, X, target);
+  ASSERT_TRUE(Y.has_value());
+  const tt::capture::Projector p(cam, cfp);
+  Eigen::Vector2d uv;
+  ASSERT_TRUE(p.project(*Y, uv));
+  EXPECT_LT((uv - target).norm(), 1e-6);
+  EXPECT_NEAR(p.depth(*Y), p.depth(X), 1e-12);
+  // The orbit camera looks at its target: the target projects to the image centre.
+  tt::ui::OrbitCamera orbit;
+  const auto vc = orbit.camera(640, 480);
+  Eigen::Vector2d c;
+  ASSERT_TRUE(tt::capture::project_camera_point(vc, (vc.world_to_camera * orbit.target.homogeneous()).head<3>(), c));
+  EXPECT_LT((c - Eigen::Vector2d(319.5, 239.5)).norm(), 1e-9);
+}
+
+}  // namespace

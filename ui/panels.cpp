@@ -1,0 +1,287 @@
+// The studio's side panels: frame scrubber, skeleton editor, jobs, plots, summary, export.
+#include <algorithm>
+#include <cmath>
+
+#include <imgui.h>
+
+#include "core/geometry/ply_io.hpp"
+#include "ui/report_series.hpp"
+#include "ui/studio.hpp"
+
+namespace tt::ui {
+
+namespace {
+void help_tip(const char* text) {
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", text);
+}
+}  // namespace
+
+// ---------------------------------------------------------------- scrubber (item 3)
+void Studio::draw_scrubber() {
+  const int n = frame_count();
+  ImGui::BeginDisabled(n == 0);
+  if (ImGui::Button("|<")) set_frame(0);
+  help_tip("first frame (Home)");
+  ImGui::SameLine();
+  if (ImGui::Button("<")) set_frame(frame_ - 1 < 0 && loop_ ? n - 1 : frame_ - 1);
+  help_tip("previous frame (Left)");
+  ImGui::SameLine();
+  if (ImGui::Button(playing_ ? "pause" : "play", ImVec2(52, 0))) playing_ = !playing_;
+  help_tip("play / pause (Space)");
+  ImGui::SameLine();
+  if (ImGui::Button(">")) set_frame(frame_ + 1 >= n && loop_ ? 0 : frame_ + 1);
+  help_tip("next frame (Right)");
+  ImGui::SameLine();
+  if (ImGui::Button(">|")) set_frame(n - 1);
+  help_tip("last frame (End)");
+  ImGui::SameLine();
+  ImGui::Checkbox("loop", &loop_);
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(70);
+  ImGui::DragFloat("fps", &play_fps_, 0.2f, 1.f, 60.f, "%.0f fps");
+  ImGui::SameLine();
+  int f = frame_;
+  ImGui::SetNextItemWidth(-1);
+  char fmt[48];
+  std::snprintf(fmt, sizeof fmt, "frame %%d / %d", std::max(0, n - 1));
+  if (ImGui::SliderInt("##frame", &f, 0, std::max(0, n - 1), fmt)) set_frame(f);
+  ImGui::EndDisabled();
+  // Which frames of the current view are decoded (the cache), as ticks under the slider.
+  if (n > 0 && cap_) {
+    ImDrawList* dl = ImGui::GetWindowDrawList();
+    const ImVec2 p = ImGui::GetCursorScreenPos();
+    const float w = ImGui::GetContentRegionAvail().x;
+    const float x0 = p.x, dx = w / static_cast<float>(n);
+    dl->AddRectFilled(ImVec2(x0, p.y), ImVec2(x0 + w, p.y + 4), IM_COL32(50, 50, 55, 255));
+    const float cx = x0 + dx * (static_cast<float>(frame_) + 0.5f);
+    dl->AddRectFilled(ImVec2(cx - 2, p.y - 1), ImVec2(cx + 2, p.y + 5), IM_COL32(255, 80, 200, 255));
+    ImGui::Dummy(ImVec2(w, 5));
+  }
+}
+
+// ---------------------------------------------------------------- skeleton editor (item 5)
+void Studio::draw_skeleton_panel() {
+  if (editor_.empty()) {
+    ImGui::TextDisabled("open a capture or project to place the skeleton");
+    return;
+  }
+  const auto& ps = editor_.current();
+  ImGui::Text("%d bones, %d freedoms, source: %s", ps.skeleton.bone_count(), ps.skeleton.dof_count(), ps.source.c_str());
+  if (!editor_.save_error().empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "save failed: %s", editor_.save_error().c_str());
+  ImGui::BeginDisabled(!editor_.can_undo());
+  if (ImGui::Button("Undo")) editor_.undo();
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!editor_.can_redo());
+  if (ImGui::Button("Redo")) editor_.redo();
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  if (ImGui::Button("Reset")) {
+    editor_.reset();
+    ++committed_edits_;
+  }
+  help_tip("back to the skeleton the project held when opened (undoable)");
+  ImGui::SameLine();
+  const StepDef* fit = find_step("fit");
+  ImGui::BeginDisabled(!fit || !fit->missing.empty() || jobs_.running());
+  if (ImGui::Button("Auto guess")) start_job("fit");
+  ImGui::EndDisabled();
+  help_tip(fit && !fit->missing.empty() ? fit->missing.c_str() : "start from the automatic fit to the initial hull");
+  ImGui::SameLine();
+  if (ImGui::Button("Mirror L>R")) {
+    editor_.mirror(true);
+    ++committed_edits_;
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("R>L")) {
+    editor_.mirror(false);
+    ++committed_edits_;
+  }
+  int mode = static_cast<int>(move_mode_);
+  ImGui::RadioButton("drag changes lengths", &mode, 0);
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!editor_.has_ik());
+  ImGui::RadioButton("IK (keep lengths)", &mode, 1);
+  ImGui::EndDisabled();
+  move_mode_ = static_cast<MoveMode>(mode);
+  // Bone list and the selected bone's controls.
+  const float list_h = std::max(60.f, ImGui::GetContentRegionAvail().y - 2 * ImGui::GetFrameHeightWithSpacing() - 4);
+  ImGui::BeginChild("bones", ImVec2(0, list_h), true);
+  const auto J = editor_.joints();
+  for (int b = 0; b < ps.skeleton.bone_count(); ++b) {
+    const auto& bone = ps.skeleton.bones[static_cast<size_t>(b)];
+    char label[160];
+    std::snprintf(label, sizeof label, "%-12s  (%.3f, %.3f, %.3f)  len %.3f", bone.name.c_str(), J[static_cast<size_t>(b)].x(),
+                  J[static_cast<size_t>(b)].y(), J[static_cast<size_t>(b)].z(), bone.tip.norm());
+    if (ImGui::Selectable(label, b == selected_bone_)) selected_bone_ = b;
+  }
+  ImGui::EndChild();
+  ImGui::BeginDisabled(selected_bone_ < 0);
+  ImGui::SetNextItemWidth(90);
+  ImGui::DragFloat("##scale", &scale_factor_, 0.005f, 0.5f, 2.f, "x %.3f");
+  ImGui::SameLine();
+  if (ImGui::Button("Scale bone")) {
+    editor_.scale_bone(selected_bone_, scale_factor_);
+    ++committed_edits_;
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("-5%")) {
+    editor_.scale_bone(selected_bone_, 1 / 1.05);
+    ++committed_edits_;
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("+5%")) {
+    editor_.scale_bone(selected_bone_, 1.05);
+    ++committed_edits_;
+  }
+  if (selected_bone_ >= 0 && selected_bone_ < static_cast<int>(J.size())) {
+    float p[3] = {static_cast<float>(J[static_cast<size_t>(selected_bone_)].x()),
+                  static_cast<float>(J[static_cast<size_t>(selected_bone_)].y()),
+                  static_cast<float>(J[static_cast<size_t>(selected_bone_)].z())};
+    ImGui::SetNextItemWidth(-80);
+    if (ImGui::InputFloat3("joint (m)", p, "%.3f", ImGuiInputTextFlags_EnterReturnsTrue)) {
+      editor_.move_joint(selected_bone_, Eigen::Vector3d(p[0], p[1], p[2]), move_mode_);
+      ++committed_edits_;
+    }
+  }
+  ImGui::EndDisabled();
+}
+
+// ---------------------------------------------------------------- jobs (item 6)
+void Studio::draw_jobs_panel() {
+  const JobStatus st = jobs_.status();
+  const bool running = st.state == JobState::kRunning;
+  int col = 0;
+  for (const auto& step : studio_steps()) {
+    const bool available = step.missing.empty() && step.run;
+    const auto it = step_skeleton_version_.find(step.name);
+    const bool stale = step.uses_skeleton && it != step_skeleton_version_.end() && it->second != committed_edits_;
+    std::string label = step.name + (stale ? "*" : "");
+    ImGui::BeginDisabled(!available || running || !cap_);
+    if (col % 5 != 0) ImGui::SameLine();
+    if (ImGui::Button(label.c_str(), ImVec2(ImGui::GetContentRegionAvail().x > 300 ? 72.f : 60.f, 0))) start_job(step.name);
+    ImGui::EndDisabled();
+    if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
+      ImGui::SetTooltip("%s%s%s", step.label.c_str(), available ? "" : "\n", available ? (stale ? "\nstale: the skeleton changed since it ran" : "")
+                                                                                      : step.missing.c_str());
+    ++col;
+  }
+  ImGui::Separator();
+  if (st.state == JobState::kIdle) {
+    ImGui::TextDisabled("no job has run yet");
+    return;
+  }
+  ImGui::Text("%s: %s", st.name.c_str(), job_state_name(st.state));
+  if (!st.phase.empty()) {
+    ImGui::SameLine();
+    ImGui::TextDisabled("phase %s", st.phase.c_str());
+  }
+  char overlay[160];
+  std::snprintf(overlay, sizeof overlay, "%.0f%%  %s", 100 * st.fraction, st.message.c_str());
+  ImGui::ProgressBar(static_cast<float>(st.fraction), ImVec2(-1, 0), overlay);
+  if (st.remaining_s) ImGui::Text("elapsed %.1f s, about %.1f s left", st.elapsed_s, *st.remaining_s);
+  else ImGui::Text("elapsed %.1f s", st.elapsed_s);
+  if (running) {
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel")) jobs_.cancel();
+  }
+  if (st.stop_latency_s) ImGui::TextDisabled("stopped %.0f ms after cancel", 1000 * *st.stop_latency_s);
+  if (st.state == JobState::kFailed) ImGui::TextColored(ImVec4(1, 0.45f, 0.4f, 1), "%s", st.error.c_str());
+}
+
+// ---------------------------------------------------------------- plots and summary (item 7)
+void Studio::draw_plots_panel() {
+  if (report_.is_null()) {
+    ImGui::TextDisabled("no report.json in the project yet (run the full loop)");
+    return;
+  }
+  const auto series = find_series(report_);
+  const float plot_h = std::max(40.f, (ImGui::GetContentRegionAvail().y - 3 * ImGui::GetTextLineHeightWithSpacing()) / 3 - 6);
+  const auto plot = [&](const char* title, const Series* s) {
+    if (!s || s->values.empty()) {
+      ImGui::TextDisabled("%s: not in report.json", title);
+      ImGui::Dummy(ImVec2(0, plot_h));
+      return;
+    }
+    const auto [lo, hi] = std::minmax_element(s->values.begin(), s->values.end());
+    ImGui::Text("%s  (%s; %.4g .. %.4g)", title, s->path.c_str(), *lo, *hi);
+    ImGui::PlotLines(("##" + s->path).c_str(), s->values.data(), static_cast<int>(s->values.size()), 0, nullptr, *lo,
+                     *hi + 1e-9f, ImVec2(-1, plot_h));
+  };
+  plot("energy per iteration", pick_series(series, {"energy"}));
+  const Series* sil = pick_series(series, {"sil", "frame"});
+  if (!sil) sil = pick_series(series, {"sil"});
+  plot("E_sil per frame", sil);
+  const Series* jac = pick_series(series, {"jaccard", "frame"});
+  if (!jac) jac = pick_series(series, {"jaccard"});
+  plot("held-out Jaccard per frame", jac);
+}
+
+void Studio::draw_summary_panel() {
+  if (report_.is_null()) {
+    ImGui::TextDisabled("no report.json in the project yet");
+    return;
+  }
+  if (ImGui::BeginTable("summary", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV | ImGuiTableFlags_ScrollY)) {
+    for (const auto& [k, v] : find_scalars(report_)) {
+      ImGui::TableNextRow();
+      ImGui::TableSetColumnIndex(0);
+      ImGui::TextUnformatted(k.c_str());
+      ImGui::TableSetColumnIndex(1);
+      ImGui::TextUnformatted(v.c_str());
+    }
+    ImGui::EndTable();
+  }
+}
+
+// ---------------------------------------------------------------- export (item 8)
+void Studio::draw_export_dialog() {
+  if (!show_export_) return;
+  ImGui::OpenPopup("Export");
+  const ImVec2 ds = ImGui::GetIO().DisplaySize;
+  ImGui::SetNextWindowPos(ImVec2(ds.x * 0.5f, ds.y * 0.5f), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
+  ImGui::SetNextWindowSize(ImVec2(520, 0), ImGuiCond_Always);
+  if (ImGui::BeginPopupModal("Export", &show_export_, ImGuiWindowFlags_NoResize)) {
+    const char* formats[] = {"glTF binary (.glb): textured, skinned, animated", "OBJ (posed mesh)", "PLY (posed mesh)"};
+    ImGui::Combo("format", &export_format_, formats, 3);
+    const int sizes[] = {512, 1024, 2048, 4096};
+    int si = static_cast<int>(std::find(std::begin(sizes), std::end(sizes), export_texture_size_) - std::begin(sizes));
+    if (si > 3) si = 1;
+    const char* size_names[] = {"512", "1024", "2048", "4096"};
+    ImGui::BeginDisabled(export_format_ == 2);
+    if (ImGui::Combo("texture size", &si, size_names, 4)) export_texture_size_ = sizes[si];
+    ImGui::EndDisabled();
+    ImGui::BeginDisabled(export_format_ != 0);
+    ImGui::Checkbox("animation (tracked poses)", &export_animation_);
+    ImGui::EndDisabled();
+    ImGui::InputText("file", export_path_, sizeof export_path_);
+    const StepDef* step = find_step("export");
+    const bool available = export_format_ == 2 || (step && step->missing.empty());
+    if (!available) ImGui::TextColored(ImVec4(1, 0.7f, 0.3f, 1), "%s", step ? step->missing.c_str() : "no export step");
+    ImGui::BeginDisabled(!available || !model_);
+    if (ImGui::Button("Export", ImVec2(120, 0))) {
+      if (export_format_ == 2) {
+        try {
+          const geometry::Mesh m = model_->skinned ? body::pose_mesh(*model_->skinned, model_pose(frame_)) : model_->rigid;
+          geometry::write_ply(export_path_, m);
+          message(std::string("wrote ") + export_path_);
+        } catch (const std::exception& e) {
+          message(std::string("export failed: ") + e.what());
+        }
+      } else {
+        start_job("export");
+      }
+      show_export_ = false;
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+    if (ImGui::Button("Close")) {
+      show_export_ = false;
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::EndPopup();
+  }
+}
+
+}  // namespace tt::ui

@@ -1,0 +1,356 @@
+#include "ui/script.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <map>
+#include <ostream>
+#include <sstream>
+
+#include <GLFW/glfw3.h>
+
+#include "core/util/error.hpp"
+#include "ui/host.hpp"
+#include "ui/studio.hpp"
+
+namespace tt::ui {
+
+namespace {
+
+// name -> (min args, max args)
+const std::map<std::string, std::pair<int, int>>& arity() {
+  static const std::map<std::string, std::pair<int, int>> a = {
+      {"open", {1, 1}},          {"frame", {1, 1}},        {"play", {0, 0}},
+      {"pause", {0, 0}},         {"key", {1, 1}},          {"select_joint", {1, 1}},
+      {"drag_joint_image", {3, 3}}, {"drag_joint_3d", {2, 2}}, {"undo", {0, 0}},
+      {"redo", {0, 0}},          {"shading", {1, 1}},      {"start_job", {1, 1}},
+      {"wait_ms", {1, 1}},       {"wait_frames", {1, 1}},  {"wait_job", {0, 1}},
+      {"cancel_job", {0, 0}},    {"assert_job_stopped_within_ms", {1, 1}},
+      {"assert_job_state", {1, 1}}, {"screenshot", {1, 1}}, {"print_joint", {1, 1}},
+      {"print_frame_times", {0, 0}}, {"reset_frame_times", {0, 0}}, {"quit", {0, 0}}};
+  return a;
+}
+
+int key_code(const std::string& k) {
+  if (k == "left") return GLFW_KEY_LEFT;
+  if (k == "right") return GLFW_KEY_RIGHT;
+  if (k == "space") return GLFW_KEY_SPACE;
+  if (k == "home") return GLFW_KEY_HOME;
+  if (k == "end") return GLFW_KEY_END;
+  return -1;
+}
+
+double number(const ScriptCommand& c, size_t i, const std::string& where) {
+  try {
+    size_t used = 0;
+    const double v = std::stod(c.args.at(i), &used);
+    if (used != c.args[i].size()) throw std::invalid_argument("trailing");
+    return v;
+  } catch (const std::exception&) {
+    input_error(where + ":" + std::to_string(c.line) + ": " + c.name + ": expected a number, got '" + c.args.at(i) + "'");
+  }
+}
+
+constexpr int kDragSteps = 8;
+constexpr double kReadyTimeoutS = 20;
+
+}  // namespace
+
+std::vector<ScriptCommand> parse_script(const std::string& text, const std::string& where) {
+  std::vector<ScriptCommand> out;
+  std::istringstream in(text);
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (auto h = line.find('#'); h != std::string::npos) line.resize(h);
+    std::istringstream ls(line);
+    ScriptCommand c;
+    c.line = n;
+    if (!(ls >> c.name)) continue;
+    for (std::string a; ls >> a;) c.args.push_back(a);
+    auto it = arity().find(c.name);
+    if (it == arity().end()) input_error(where + ":" + std::to_string(n) + ": unknown command '" + c.name + "'");
+    const int na = static_cast<int>(c.args.size());
+    if (na < it->second.first || na > it->second.second)
+      input_error(where + ":" + std::to_string(n) + ": " + c.name + " takes " + std::to_string(it->second.first) +
+                  (it->second.first == it->second.second ? "" : std::string("-") + std::to_string(it->second.second)) + " argument(s)");
+    if (c.name == "key" && key_code(c.args[0]) < 0)
+      input_error(where + ":" + std::to_string(n) + ": key: expected left|right|space|home|end");
+    for (const char* numeric : {"frame", "wait_ms", "wait_frames", "wait_job", "assert_job_stopped_within_ms"})
+      if (c.name == numeric && !c.args.empty()) number(c, 0, where);
+    if (c.name == "drag_joint_image") number(c, 1, where), number(c, 2, where);
+    if (c.name == "drag_joint_3d") number(c, 0, where), number(c, 1, where);
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t rank = static_cast<size_t>(std::ceil(p / 100.0 * static_cast<double>(v.size())));
+  return v[std::clamp<size_t>(rank, 1, v.size()) - 1];
+}
+
+ScriptRunner::ScriptRunner(Studio& studio, Host& host, std::vector<ScriptCommand> commands, std::ostream& out)
+    : studio_(studio), host_(host), cmds_(std::move(commands)), out_(out) {
+  host_.input().active = true;
+  phase_start_ = Clock::now();
+}
+
+void ScriptRunner::fail(const std::string& why) {
+  const auto& c = cmds_[pc_];
+  error_ = "script line " + std::to_string(c.line) + " (" + c.name + "): " + why;
+  out_ << error_ << std::endl;
+}
+
+void ScriptRunner::next() {
+  ++pc_;
+  phase_ = 0;
+  phase_start_ = Clock::now();
+}
+
+bool ScriptRunner::drag(const std::string& view, double dx, double dy) {
+  SyntheticInput& in = host_.input();
+  const int bone = studio_.selected_bone();
+  if (phase_ == 0) {
+    if (bone < 0) {
+      fail("no joint selected (select_joint NAME first)");
+      return false;
+    }
+    const auto p = studio_.joint_on_screen(view, bone);
+    if (!p) {
+      fail("the selected joint is not visible in view '" + view + "'");
+      return false;
+    }
+    drag_x0_ = p->x();
+    drag_y0_ = p->y();
+    in.mouse_x = static_cast<float>(drag_x0_);
+    in.mouse_y = static_cast<float>(drag_y0_);
+    in.mouse_down[0] = false;
+  } else if (phase_ == 1) {
+    in.mouse_down[0] = true;
+  } else if (phase_ <= 1 + kDragSteps) {
+    const double f = static_cast<double>(phase_ - 1) / kDragSteps;
+    in.mouse_x = static_cast<float>(drag_x0_ + f * dx);
+    in.mouse_y = static_cast<float>(drag_y0_ + f * dy);
+  } else if (phase_ == 2 + kDragSteps) {
+    in.mouse_down[0] = false;
+  } else {
+    in.mouse_x = in.mouse_y = -1;  // move away so nothing stays hovered
+    next();
+    return true;
+  }
+  ++phase_;
+  return true;
+}
+
+bool ScriptRunner::before_frame() {
+  want_capture_ = false;
+  if (!error_.empty()) return false;
+  for (;;) {
+    if (pc_ >= cmds_.size()) return false;
+    const ScriptCommand& c = cmds_[pc_];
+    const double elapsed_ms = std::chrono::duration<double, std::milli>(Clock::now() - phase_start_).count();
+    const std::string& n = c.name;
+    if (n == "open" || n == "frame") {
+      if (phase_ == 0) {
+        if (n == "open" && !studio_.open(c.args[0])) {
+          fail("cannot open " + c.args[0] + (studio_.messages().empty() ? "" : ": " + studio_.messages().back()));
+          return false;
+        }
+        if (n == "frame") studio_.set_frame(static_cast<int>(std::stod(c.args[0])));
+        phase_ = 1;
+        phase_start_ = Clock::now();
+        return true;  // at least one frame before the views can be ready
+      }
+      if (studio_.views_ready()) {
+        next();
+        continue;
+      }
+      if (elapsed_ms > kReadyTimeoutS * 1000) {
+        fail("the image views did not load");
+        return false;
+      }
+      return true;
+    }
+    if (n == "play" || n == "pause") {
+      studio_.set_playing(n == "play");
+      next();
+      continue;
+    }
+    if (n == "key") {
+      SyntheticInput& in = host_.input();
+      const int k = key_code(c.args[0]);
+      if (phase_ == 0) {
+        in.keys_down[static_cast<size_t>(k)] = true;
+        phase_ = 1;
+        return true;
+      }
+      in.keys_down[static_cast<size_t>(k)] = false;
+      next();
+      return true;
+    }
+    if (n == "select_joint") {
+      if (!studio_.select_joint(c.args[0])) {
+        fail("no bone named '" + c.args[0] + "'");
+        return false;
+      }
+      next();
+      return true;  // draw once so the selection's screen positions exist
+    }
+    if (n == "drag_joint_image") return drag(c.args[0], std::stod(c.args[1]), std::stod(c.args[2]));
+    if (n == "drag_joint_3d") return drag("3d", std::stod(c.args[0]), std::stod(c.args[1]));
+    if (n == "undo" || n == "redo") {
+      if (n == "undo" ? !studio_.editor().undo() : !studio_.editor().redo()) {
+        fail("nothing to " + n);
+        return false;
+      }
+      next();
+      continue;
+    }
+    if (n == "shading") {
+      const std::string& m = c.args[0];
+      if (m == "shaded") studio_.set_shading(Shading::kShaded);
+      else if (m == "textured") studio_.set_shading(Shading::kTextured);
+      else if (m == "weights") studio_.set_shading(Shading::kBoneWeights);
+      else if (m == "distance") studio_.set_shading(Shading::kDistanceToGt);
+      else {
+        fail("unknown shading '" + m + "'");
+        return false;
+      }
+      next();
+      continue;
+    }
+    if (n == "start_job") {
+      if (!studio_.start_job(c.args[0])) {
+        fail(studio_.messages().empty() ? "cannot start" : studio_.messages().back());
+        return false;
+      }
+      next();
+      return true;
+    }
+    if (n == "wait_ms") {
+      if (elapsed_ms >= std::stod(c.args[0])) {
+        next();
+        continue;
+      }
+      return true;
+    }
+    if (n == "wait_frames") {
+      if (phase_ >= static_cast<int>(std::stod(c.args[0]))) {
+        next();
+        continue;
+      }
+      ++phase_;
+      return true;
+    }
+    if (n == "wait_job") {
+      if (!studio_.jobs().running()) {
+        next();
+        continue;
+      }
+      if (!c.args.empty() && elapsed_ms > std::stod(c.args[0])) {
+        fail("the job still runs after " + c.args[0] + " ms");
+        return false;
+      }
+      return true;
+    }
+    if (n == "cancel_job") {
+      cancel_time_ = Clock::now();
+      studio_.jobs().cancel();
+      next();
+      return true;
+    }
+    if (n == "assert_job_stopped_within_ms") {
+      const double limit = std::stod(c.args[0]);
+      if (studio_.jobs().running()) {
+        if (elapsed_ms > std::max(2000.0, 4 * limit)) {
+          fail("the job did not stop");
+          return false;
+        }
+        return true;
+      }
+      const JobStatus st = studio_.jobs().status();
+      if (!st.stop_latency_s) {
+        fail(std::string("the job was not cancelled (state ") + job_state_name(st.state) + ")");
+        return false;
+      }
+      out_ << "job " << st.name << " stopped " << std::fixed << std::setprecision(1) << 1000 * *st.stop_latency_s
+           << " ms after cancel (state " << job_state_name(st.state) << ")" << std::endl;
+      if (1000 * *st.stop_latency_s > limit) {
+        fail("stopped after " + std::to_string(1000 * *st.stop_latency_s) + " ms, more than " + c.args[0]);
+        return false;
+      }
+      next();
+      continue;
+    }
+    if (n == "assert_job_state") {
+      const std::string got = job_state_name(studio_.jobs().status().state);
+      if (got != c.args[0]) {
+        fail("job state is " + got + ", expected " + c.args[0] +
+             (studio_.jobs().status().error.empty() ? "" : " (" + studio_.jobs().status().error + ")"));
+        return false;
+      }
+      next();
+      continue;
+    }
+    if (n == "screenshot") {
+      capture_path_ = c.args[0];
+      want_capture_ = true;
+      next();
+      return true;
+    }
+    if (n == "print_joint") {
+      const auto& ed = studio_.editor();
+      const int b = ed.empty() ? -1 : ed.current().skeleton.bone_index(c.args[0]);
+      if (b < 0) {
+        fail("no bone named '" + c.args[0] + "'");
+        return false;
+      }
+      const auto J = ed.joints()[static_cast<size_t>(b)];
+      out_ << std::setprecision(17) << "joint " << c.args[0] << " " << J.x() << " " << J.y() << " " << J.z() << std::endl;
+      next();
+      continue;
+    }
+    if (n == "print_frame_times") {
+      const auto& all = studio_.frame_times();
+      std::vector<double> ms;
+      for (size_t i = std::min(frame_times_from_, all.size()); i < all.size(); ++i) ms.push_back(1000 * all[i]);
+      int w = 0, h = 0;
+      host_.size(w, h);
+      out_ << std::fixed << std::setprecision(1) << "frame times at " << w << "x" << h << ": " << ms.size()
+           << " frames, median " << percentile(ms, 50) << " ms, p95 " << percentile(ms, 95) << " ms, max "
+           << (ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end())) << " ms ("
+           << host_.context().description() << ")" << std::endl;
+      next();
+      continue;
+    }
+    if (n == "reset_frame_times") {
+      frame_times_from_ = studio_.frame_times().size();
+      next();
+      continue;
+    }
+    if (n == "quit") {
+      pc_ = cmds_.size();
+      return false;
+    }
+    fail("not implemented");
+    return false;
+  }
+}
+
+void ScriptRunner::after_frame() {
+  if (!want_capture_) return;
+  want_capture_ = false;
+  try {
+    save_png(capture_path_, capture_);
+    out_ << "screenshot " << capture_path_ << " (" << capture_.cols << "x" << capture_.rows << ")" << std::endl;
+  } catch (const std::exception& e) {
+    error_ = std::string("screenshot failed: ") + e.what();
+    out_ << error_ << std::endl;
+  }
+}
+
+}  // namespace tt::ui

@@ -1,0 +1,85 @@
+#pragma once
+// Headless driving (issue 9, item 9): a line-based script run one step per UI frame, with the
+// same synthetic mouse and keyboard events an operator would make. One command per line, '#'
+// starts a comment:
+//   open PATH                      open a capture or project, wait until its views are shown
+//   frame N                        set the current frame, wait until its views are shown
+//   play | pause                   playback
+//   key NAME                       press and release left|right|space|home|end
+//   select_joint NAME              select a bone's joint by name
+//   drag_joint_image CAMERA DX DY  drag the selected joint in CAMERA's image view by (DX, DY)
+//                                  screen pixels with mouse events on its drawn position
+//   drag_joint_3d DX DY            the same in the 3D viewport
+//   undo | redo                    skeleton edit history
+//   shading shaded|textured|weights|distance
+//   start_job STEP                 start a step (see studio_steps())
+//   wait_ms N | wait_frames N      keep drawing
+//   wait_job [TIMEOUT_MS]          until the job is no longer running (fails on timeout)
+//   cancel_job                     request the running job to stop
+//   assert_job_stopped_within_ms N fails unless the job stopped within N ms of cancel_job
+//   assert_job_state STATE         done|cancelled|failed|running|idle
+//   screenshot OUT.png             save the whole studio frame
+//   print_joint NAME               "joint NAME x y z" (table frame, full precision)
+//   print_frame_times              count, median, 95th percentile and max frame time (ms)
+//   reset_frame_times              start measuring afresh
+//   quit
+#include <chrono>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace tt::ui {
+
+class Studio;
+class Host;
+
+struct ScriptCommand {
+  int line = 0;
+  std::string name;
+  std::vector<std::string> args;
+};
+
+/// Parses a script; tt::InputError naming `where`:line for unknown commands or wrong arguments.
+std::vector<ScriptCommand> parse_script(const std::string& text, const std::string& where);
+
+/// Percentile (0..100) of a list of values (nearest rank); 0 when empty.
+double percentile(std::vector<double> v, double p);
+
+class ScriptRunner {
+ public:
+  ScriptRunner(Studio& studio, Host& host, std::vector<ScriptCommand> commands, std::ostream& out);
+  /// Before each frame: advances the script. Returns false when it has ended (or failed).
+  bool before_frame();
+  /// The frame's capture target when this frame must be saved (else nullptr).
+  cv::Mat* capture_target() { return want_capture_ ? &capture_ : nullptr; }
+  /// After each frame: writes a pending screenshot.
+  void after_frame();
+  bool failed() const { return !error_.empty(); }
+  const std::string& error() const { return error_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  void fail(const std::string& why);
+  void next();
+  bool drag(const std::string& view, double dx, double dy);
+
+  Studio& studio_;
+  Host& host_;
+  std::vector<ScriptCommand> cmds_;
+  std::ostream& out_;
+  size_t pc_ = 0;
+  int phase_ = 0;
+  Clock::time_point phase_start_;
+  double drag_x0_ = 0, drag_y0_ = 0;
+  int key_ = 0;
+  Clock::time_point cancel_time_;
+  bool want_capture_ = false;
+  std::string capture_path_;
+  cv::Mat capture_;
+  size_t frame_times_from_ = 0;
+  std::string error_;
+};
+
+}  // namespace tt::ui

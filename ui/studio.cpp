@@ -1,0 +1,472 @@
+#include "ui/studio.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <glad/gl.h>
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <opencv2/imgcodecs.hpp>
+#include <tt_shaders/shaders.hpp>
+
+#include "core/body/default_skeleton.hpp"
+#include "core/geometry/ply_io.hpp"
+#include "core/render/shader_program.hpp"
+#include "core/util/error.hpp"
+#include "core/util/file_io.hpp"
+
+namespace tt::ui {
+
+namespace fs = std::filesystem;
+
+const std::array<float, 3> kColorBoth{0.25f, 0.85f, 0.35f};     // input and model agree
+const std::array<float, 3> kColorMissing{0.95f, 0.25f, 0.20f};  // input only: missing geometry
+const std::array<float, 3> kColorExcess{0.25f, 0.55f, 1.00f};   // model only: excess geometry
+const std::array<float, 3> kColorMaskOnly{0.95f, 0.80f, 0.20f}; // input mask while no model exists
+
+Studio::Studio(Host& host) : host_(host) {
+  host_.context().make_current();
+  renderer_ = std::make_unique<render::CameraRenderer>();
+  overlay_program_ = render::compile_program(shaders::ui_overlay_vs, shaders::ui_overlay_fs, "ui_overlay");
+  glGenVertexArrays(1, &empty_vao_);
+  std::snprintf(export_path_, sizeof export_path_, "%s", "");
+}
+
+Studio::~Studio() {
+  jobs_.cancel();
+  jobs_.wait_for(std::chrono::seconds(5));
+  host_.context().make_current();
+  views_.clear();
+  display_mesh_.reset();
+  model_texture_.reset();
+  viewport_fb_.reset();
+  renderer_.reset();
+  if (overlay_program_) glDeleteProgram(overlay_program_);
+  if (empty_vao_) glDeleteVertexArrays(1, &empty_vao_);
+}
+
+void Studio::message(const std::string& m) {
+  messages_.push_back(m);
+  if (messages_.size() > 50) messages_.erase(messages_.begin());
+  std::fprintf(stderr, "studio: %s\n", m.c_str());
+}
+
+int Studio::frame_count() const { return cap_ ? static_cast<int>(cap_->frames.size()) : 0; }
+
+void Studio::set_frame(int t) {
+  const int n = frame_count();
+  frame_ = n > 0 ? std::clamp(t, 0, n - 1) : 0;
+}
+
+bool Studio::select_joint(const std::string& name) {
+  if (editor_.empty()) return false;
+  const int b = editor_.current().skeleton.bone_index(name);
+  if (b < 0) return false;
+  selected_bone_ = b;
+  return true;
+}
+
+bool Studio::views_ready() const {
+  if (!cap_ || views_.empty()) return false;
+  for (const auto& v : views_)
+    if (!v.shown) return false;
+  return true;
+}
+
+std::optional<Eigen::Vector2d> Studio::joint_on_screen(const std::string& view, int bone) const {
+  auto it = screen_joints_.find(view);
+  if (it == screen_joints_.end() || bone < 0 || bone >= static_cast<int>(it->second.pos.size())) return std::nullopt;
+  if (!it->second.visible[static_cast<size_t>(bone)]) return std::nullopt;
+  return it->second.pos[static_cast<size_t>(bone)];
+}
+
+// ---------------------------------------------------------------- opening
+namespace {
+
+std::shared_ptr<const DisplayModel> load_display_model(const pipeline::Project& p) {
+  auto m = std::make_shared<DisplayModel>();
+  if (auto f = pipeline::load_final_model(p)) {
+    m->skinned = std::make_shared<const body::SkinnedModel>(std::move(f->model));
+    m->poses = std::move(f->poses);
+    m->source = "final";
+  } else {
+    for (int k = 99; k >= 0 && !m->skinned; --k) {
+      const fs::path d = p.iteration_dir(k);
+      if (!fs::exists(d / "rest.ply") || !fs::exists(d / "weights.json")) continue;
+      m->skinned = std::make_shared<const body::SkinnedModel>(pipeline::load_skinned_model(d));
+      if (fs::exists(d / "poses.json")) m->poses = pipeline::load_poses(d / "poses.json", m->skinned->skeleton);
+      m->source = d.filename().string();
+    }
+  }
+  if (!m->skinned) {
+    if (!fs::exists(p.path("initial_hull.ply"))) return nullptr;
+    m->rigid = geometry::read_ply(p.path("initial_hull.ply"));
+    m->source = "initial_hull";
+  }
+  for (const char* t : {"final/texture.png", "texture.png"})
+    if (fs::exists(p.path(t))) {
+      m->texture = cv::imread(p.path(t).string(), cv::IMREAD_COLOR);
+      break;
+    }
+  return m;
+}
+
+}  // namespace
+
+bool Studio::open(const fs::path& path_in) {
+  if (jobs_.running()) {
+    message("cannot open while a job runs: cancel it first");
+    return false;
+  }
+  try {
+    const fs::path path = fs::absolute(path_in);
+    std::optional<pipeline::Project> proj;
+    const FolderKind kind = folder_kind(path);
+    if (kind == FolderKind::kProject) {
+      proj = pipeline::open_project(path);
+    } else if (kind == FolderKind::kCapture) {
+      const fs::path pd = pipeline::default_project_dir(path);
+      proj = pipeline::is_project_dir(pd) ? pipeline::open_project(pd)
+                                          : pipeline::create_project(pd, path, pipeline::ProjectSettings{});
+    } else {
+      input_error(path.string() + ": neither a capture (capture.json) nor a project (project.json)");
+    }
+    auto cap = std::make_shared<const capture::Capture>(capture::read_capture(proj->capture));
+    pipeline::PlacedSkeleton placed;
+    const fs::path skel_file = proj->path("skeleton.json");
+    if (fs::exists(skel_file)) {
+      placed = pipeline::load_placed_skeleton(skel_file);
+    } else {
+      placed.skeleton = body::default_skeleton();
+      placed.pose = placed.skeleton.zero_pose();
+      placed.source = "auto";
+    }
+    auto model = load_display_model(*proj);
+    nlohmann::json report;
+    if (fs::exists(proj->path("report.json"))) report = read_json(proj->path("report.json"));
+    std::shared_ptr<const geometry::Mesh> gt;
+    if (fs::exists(cap->root / "ground_truth" / "mesh_0000.ply"))
+      gt = std::make_shared<const geometry::Mesh>(geometry::read_ply(cap->root / "ground_truth" / "mesh_0000.ply"));
+
+    // Everything loaded: swap it in.
+    cap_ = cap;
+    project_ = proj;
+    model_ = model;
+    report_ = report;
+    ground_truth_ = gt;
+    editor_.open(std::move(placed), skel_file);
+    selected_bone_ = -1;
+    live_poses_.reset();
+    step_skeleton_version_.clear();
+    committed_edits_ = 0;
+    cache_.set_capture(cap_);
+    views_.clear();
+    for (size_t c = 0; c < cap_->cameras.size(); ++c) {
+      ImageViewState v;
+      v.camera = static_cast<int>(c);
+      views_.push_back(std::move(v));
+    }
+    display_mesh_.reset();
+    display_mesh_key_.clear();
+    posed_key_.clear();
+    gt_distance_.clear();
+    gt_distance_key_.clear();
+    viewport_key_.clear();
+    screen_joints_.clear();
+    frame_ = 0;
+    playing_ = false;
+    // The orbit camera looks at the table centre from about the cameras' distance.
+    const Eigen::Matrix4d W0 = cap_->frames.empty() ? Eigen::Matrix4d::Identity() : cap_->frames[0].table_to_world;
+    orbit_ = OrbitCamera{};
+    orbit_.target = (W0 * Eigen::Vector4d(0, 0, 0.9, 1)).head<3>();
+    double far = 2.5;
+    for (const auto& c : cap_->cameras) far = std::max(far, (c.center_world() - orbit_.target).norm());
+    orbit_.distance_m = std::clamp(1.1 * far, 2.5, 15.0);
+    recent_.add(path);
+    std::snprintf(export_path_, sizeof export_path_, "%s", proj->path("model.glb").c_str());
+    message("opened " + proj->root.string() + " (capture " + cap_->root.string() + ")");
+    return true;
+  } catch (const std::exception& e) {
+    message(std::string("open failed: ") + e.what());
+    return false;
+  }
+}
+
+void Studio::reload_outputs() {
+  if (!project_) return;
+  try {
+    model_ = load_display_model(*project_);
+    report_ = fs::exists(project_->path("report.json")) ? read_json(project_->path("report.json")) : nlohmann::json();
+    const fs::path skel_file = project_->path("skeleton.json");
+    if (fs::exists(skel_file)) {
+      auto s = pipeline::load_placed_skeleton(skel_file);
+      if (s.source != "edited" || editor_.empty()) editor_.open(std::move(s), skel_file);
+    }
+    live_poses_.reset();
+  } catch (const std::exception& e) {
+    message(std::string("reloading the project failed: ") + e.what());
+  }
+}
+
+// ---------------------------------------------------------------- per frame
+void Studio::take_snapshots() {
+  if (job_out_) {
+    if (auto p = job_out_->poses.take_if_newer(poses_seen_)) live_poses_ = p;
+  }
+  const JobStatus st = jobs_.status();
+  if (st.state != last_job_state_) {
+    if (last_job_state_ == JobState::kRunning) {
+      if (st.state == JobState::kFailed) message("job " + st.name + " failed: " + st.error);
+      else message("job " + st.name + " " + job_state_name(st.state));
+      if (st.state == JobState::kDone) step_skeleton_version_[st.name] = committed_edits_;
+      if (job_out_ && job_out_->project_changed) reload_outputs();
+    }
+    last_job_state_ = st.state;
+  }
+}
+
+bool Studio::start_job(const std::string& name) {
+  const StepDef* step = find_step(name);
+  if (!step) {
+    message("unknown step '" + name + "'");
+    return false;
+  }
+  if (!step->missing.empty() || !step->run) {
+    message("cannot run " + name + ": " + step->missing);
+    return false;
+  }
+  if (!cap_ || !project_) {
+    message("cannot run " + name + ": nothing is open");
+    return false;
+  }
+  JobInputs in;
+  in.capture = cap_;
+  in.project = *project_;
+  in.skeleton = editor_.snapshot();
+  if (model_) in.model = model_->skinned;
+  auto out = std::make_shared<JobOutputs>();
+  auto run = step->run;
+  const bool ok = jobs_.start(name, [run, in, out](const JobContext& ctx) { run(ctx, in, *out); });
+  if (!ok) {
+    message("a job is already running");
+    return false;
+  }
+  job_out_ = out;
+  poses_seen_ = 0;
+  last_job_state_ = JobState::kRunning;
+  return true;
+}
+
+Eigen::VectorXd Studio::model_pose(int t) const {
+  if (!model_ || !model_->skinned) return {};
+  const body::Skeleton& s = model_->skinned->skeleton;
+  const auto good = [&](const Eigen::VectorXd& p) { return p.size() == s.dof_count(); };
+  if (live_poses_ && t < static_cast<int>(live_poses_->size()) && good((*live_poses_)[static_cast<size_t>(t)]))
+    return (*live_poses_)[static_cast<size_t>(t)];
+  if (t < static_cast<int>(model_->poses.size()) && good(model_->poses[static_cast<size_t>(t)]))
+    return model_->poses[static_cast<size_t>(t)];
+  if (!editor_.empty() && good(editor_.current().pose)) return editor_.current().pose;
+  return s.zero_pose();
+}
+
+Eigen::Matrix4d Studio::world_from_table(int t) const {
+  if (!cap_ || t < 0 || t >= frame_count()) return Eigen::Matrix4d::Identity();
+  return cap_->frames[static_cast<size_t>(t)].table_to_world;
+}
+
+void Studio::update_posed_mesh() {
+  if (!model_) {
+    display_mesh_.reset();
+    return;
+  }
+  rebuild_display_mesh();
+  if (!display_mesh_ || !model_->skinned) return;
+  const Eigen::VectorXd theta = model_pose(frame_);
+  std::string key = std::to_string(reinterpret_cast<uintptr_t>(model_.get())) + "/" + display_mesh_key_ + "/";
+  for (int i = 0; i < theta.size(); ++i) key += std::to_string(theta[i]) + ",";
+  if (key == posed_key_) return;
+  posed_key_ = key;
+  const geometry::Mesh posed = body::pose_mesh(*model_->skinned, theta);
+  display_mesh_->update_positions(posed.vertices, &posed.normals);
+  ++posed_version_;
+}
+
+void Studio::handle_shortcuts() {
+  const ImGuiIO& io = ImGui::GetIO();
+  if (io.WantTextInput || browser_.visible()) return;
+  const int n = frame_count();
+  if (n == 0) return;
+  if (ImGui::IsKeyPressed(GLFW_KEY_RIGHT)) set_frame(frame_ + 1 >= n && loop_ ? 0 : frame_ + 1);
+  if (ImGui::IsKeyPressed(GLFW_KEY_LEFT)) set_frame(frame_ - 1 < 0 && loop_ ? n - 1 : frame_ - 1);
+  if (ImGui::IsKeyPressed(GLFW_KEY_HOME, false)) set_frame(0);
+  if (ImGui::IsKeyPressed(GLFW_KEY_END, false)) set_frame(n - 1);
+  if (ImGui::IsKeyPressed(GLFW_KEY_SPACE, false)) playing_ = !playing_;
+  if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Z, false)) {
+    if (io.KeyShift) editor_.redo();
+    else editor_.undo();
+  }
+  if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Y, false)) editor_.redo();
+  if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_O, false)) browser_.open(project_ ? project_->root.parent_path() : fs::current_path());
+}
+
+bool Studio::frame(cv::Mat* capture_out) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  host_.context().make_current();
+  host_.begin_frame();
+  take_snapshots();
+  for (const auto& p : host_.take_dropped_paths()) open(p);
+  cache_.pump(4);
+  const ImGuiIO& io = ImGui::GetIO();
+  if (playing_ && frame_count() > 1) {
+    play_accum_ += io.DeltaTime;
+    const double step = 1.0 / std::max(1.f, play_fps_);
+    if (play_accum_ >= step) {
+      play_accum_ = std::fmod(play_accum_, step);
+      if (frame_ + 1 < frame_count()) set_frame(frame_ + 1);
+      else if (loop_) set_frame(0);
+      else playing_ = false;
+    }
+  }
+  handle_shortcuts();
+  if (cap_) {
+    for (int dt = -2; dt <= 4; ++dt) {
+      const int t = frame_ + dt;
+      if (t < 0 || t >= frame_count() || dt == 0) continue;
+      for (size_t c = 0; c < cap_->cameras.size(); ++c) {
+        cache_.prefetch(static_cast<int>(c), t, ImageKind::kImage);
+        if (cap_->has_masks(static_cast<int>(c))) cache_.prefetch(static_cast<int>(c), t, ImageKind::kMask);
+      }
+    }
+  }
+  try {
+    update_posed_mesh();
+  } catch (const std::exception& e) {
+    message(std::string("posing the model failed: ") + e.what());
+    model_.reset();
+  }
+  draw_menu();
+  draw_layout();
+  if (auto chosen = browser_.draw(recent_)) open(*chosen);
+  draw_export_dialog();
+  host_.end_frame(capture_out);
+  frame_times_.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+  return host_.open();
+}
+
+// ---------------------------------------------------------------- menu and layout
+void Studio::draw_menu() {
+  if (!ImGui::BeginMainMenuBar()) return;
+  if (ImGui::BeginMenu("File")) {
+    if (ImGui::MenuItem("Open...", "Ctrl+O")) browser_.open(project_ ? project_->root.parent_path() : fs::current_path());
+    if (ImGui::BeginMenu("Open recent", !recent_.entries().empty())) {
+      for (const auto& r : recent_.entries())
+        if (ImGui::MenuItem(r.c_str())) open(r);
+      ImGui::EndMenu();
+    }
+    if (ImGui::MenuItem("Export...", nullptr, false, model_ != nullptr)) show_export_ = true;
+    ImGui::Separator();
+    if (ImGui::MenuItem("Quit")) host_.request_close();
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("Edit")) {
+    if (ImGui::MenuItem("Undo", "Ctrl+Z", false, editor_.can_undo())) editor_.undo();
+    if (ImGui::MenuItem("Redo", "Ctrl+Y", false, editor_.can_redo())) editor_.redo();
+    ImGui::EndMenu();
+  }
+  if (project_) {
+    ImGui::TextDisabled("  %s", project_->root.c_str());
+  } else {
+    ImGui::TextDisabled("  nothing open: File > Open, or drop a capture folder here");
+  }
+  if (!messages_.empty()) {
+    const std::string& m = messages_.back();
+    const float w = ImGui::CalcTextSize(m.c_str()).x;
+    ImGui::SameLine(std::max(ImGui::GetCursorPosX() + 20, ImGui::GetWindowWidth() - w - 12));
+    const bool bad = m.find("fail") != std::string::npos || m.find("cannot") != std::string::npos ||
+                     m.find("error") != std::string::npos;
+    ImGui::TextColored(bad ? ImVec4(1, 0.45f, 0.4f, 1) : ImVec4(0.7f, 0.8f, 0.7f, 1), "%s", m.c_str());
+  }
+  ImGui::EndMainMenuBar();
+}
+
+void Studio::draw_layout() {
+  const ImVec2 ds = ImGui::GetIO().DisplaySize;
+  const float menu_h = ImGui::GetFrameHeight();
+  const float scrub_h = 64;
+  const float right_w = std::clamp(ds.x * 0.30f, 300.f, 470.f);
+  const float left_w = ds.x - right_w;
+  const float body_h = ds.y - menu_h - scrub_h;
+  const ImGuiWindowFlags fixed = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                                 ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoBringToFrontOnFocus;
+  const auto place = [](float x, float y, float w, float h) {
+    ImGui::SetNextWindowPos(ImVec2(x, y), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(w, h), ImGuiCond_Always);
+  };
+  // Image views: one per camera across the top of the left area.
+  const float views_h = std::floor(body_h * 0.5f);
+  if (views_.empty()) {
+    place(0, menu_h, left_w, views_h);
+    ImGui::Begin("Cameras", nullptr, fixed);
+    ImGui::TextDisabled("No capture open. File > Open (Ctrl+O), drop a folder onto the window,\n"
+                        "or start with `turntable studio CAPTURE`.");
+    ImGui::End();
+  } else {
+    const float vw = std::floor(left_w / static_cast<float>(views_.size()));
+    for (size_t i = 0; i < views_.size(); ++i) {
+      auto& v = views_[i];
+      const auto& cam = cap_->cameras[static_cast<size_t>(v.camera)];
+      place(vw * static_cast<float>(i), menu_h, i + 1 == views_.size() ? left_w - vw * static_cast<float>(i) : vw, views_h);
+      const std::string title = "Camera " + cam.name + (cam.is_holdout() ? "  (holdout)" : "") + "###cam" + std::to_string(i);
+      if (cam.is_holdout()) ImGui::PushStyleColor(ImGuiCol_TitleBg, ImVec4(0.45f, 0.28f, 0.05f, 1));
+      if (cam.is_holdout()) ImGui::PushStyleColor(ImGuiCol_TitleBgActive, ImVec4(0.6f, 0.36f, 0.06f, 1));
+      ImGui::Begin(title.c_str(), nullptr, fixed | ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse);
+      if (cam.is_holdout()) ImGui::PopStyleColor(2);
+      const ImVec2 avail = ImGui::GetContentRegionAvail();
+      draw_image_view(v, avail.x, avail.y);
+      ImGui::End();
+    }
+  }
+  place(0, menu_h + views_h, left_w, body_h - views_h);
+  ImGui::Begin("3D view", nullptr, fixed | ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse);
+  {
+    const ImVec2 avail = ImGui::GetContentRegionAvail();
+    draw_viewport(avail.x, avail.y);
+  }
+  ImGui::End();
+  // Right column: skeleton, jobs, plots and summary.
+  const float skel_h = std::floor(body_h * 0.40f), jobs_h = std::floor(body_h * 0.30f);
+  place(left_w, menu_h, right_w, skel_h);
+  ImGui::Begin("Skeleton", nullptr, fixed);
+  draw_skeleton_panel();
+  ImGui::End();
+  place(left_w, menu_h + skel_h, right_w, jobs_h);
+  ImGui::Begin("Jobs", nullptr, fixed);
+  draw_jobs_panel();
+  ImGui::End();
+  place(left_w, menu_h + skel_h + jobs_h, right_w, body_h - skel_h - jobs_h);
+  ImGui::Begin("Results", nullptr, fixed);
+  if (ImGui::BeginTabBar("results")) {
+    if (ImGui::BeginTabItem("Plots")) {
+      draw_plots_panel();
+      ImGui::EndTabItem();
+    }
+    if (ImGui::BeginTabItem("Summary")) {
+      draw_summary_panel();
+      ImGui::EndTabItem();
+    }
+    if (ImGui::BeginTabItem("Log")) {
+      for (auto it = messages_.rbegin(); it != messages_.rend(); ++it) ImGui::TextWrapped("%s", it->c_str());
+      ImGui::EndTabItem();
+    }
+    ImGui::EndTabBar();
+  }
+  ImGui::End();
+  place(0, ds.y - scrub_h, ds.x, scrub_h);
+  ImGui::Begin("Frames", nullptr, fixed | ImGuiWindowFlags_NoScrollbar);
+  draw_scrubber();
+  ImGui::End();
+}
+
+}  // namespace tt::ui

@@ -1,0 +1,201 @@
+#pragma once
+// The studio (issue 9): one object holding what is open (capture, project, skeleton, model),
+// the views (one image view per camera, the 3D viewport), the frame scrubber, the skeleton
+// editor, the jobs, plots, summary and export panels. It draws into a Host (a GLFW window or the
+// headless EGL framebuffer) one ImGui frame at a time; scripts and tests drive it through the
+// same calls the panels make.
+#include <array>
+#include <functional>
+#include <future>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "core/capture/capture.hpp"
+#include "core/geometry/mesh.hpp"
+#include "core/pipeline/project.hpp"
+#include "core/render/renderer.hpp"
+#include "ui/file_browser.hpp"
+#include "ui/host.hpp"
+#include "ui/image_cache.hpp"
+#include "ui/job_runner.hpp"
+#include "ui/skeleton_editor.hpp"
+#include "ui/studio_jobs.hpp"
+#include "ui/view_math.hpp"
+
+namespace tt::ui {
+
+/// The model the views show: a skinned model (posed per frame) or, before skinning, a rigid mesh
+/// (the initial hull) in the table frame.
+struct DisplayModel {
+  std::shared_ptr<const body::SkinnedModel> skinned;
+  std::vector<Eigen::VectorXd> poses;  // tracked θ_t (may be empty)
+  geometry::Mesh rigid;                // when skinned is null
+  std::string source;                  // "final", "iter_02", "initial_hull"
+  cv::Mat texture;                     // BGR atlas when the model has one
+};
+
+enum class Shading { kShaded = 0, kTextured = 1, kBoneWeights = 2, kDistanceToGt = 3 };
+
+struct OverlayToggles {
+  bool both = true, missing = true, excess = true;
+  float alpha = 0.45f;
+};
+
+/// Colours of the overlay categories (RGB 0..1), shared by the shader and the legend.
+extern const std::array<float, 3> kColorBoth, kColorMissing, kColorExcess, kColorMaskOnly;
+
+class Studio {
+ public:
+  explicit Studio(Host& host);
+  ~Studio();
+  Studio(const Studio&) = delete;
+  Studio& operator=(const Studio&) = delete;
+
+  /// Opens a capture (creating or reopening its project next to it) or a project folder.
+  /// Errors are shown in the studio and returned as false; the previous state stays.
+  bool open(const std::filesystem::path& path);
+  /// One UI frame (poll, draw, present); false once the window was closed.
+  bool frame(cv::Mat* capture = nullptr);
+
+  // State the panels change, reachable by scripts and tests.
+  bool has_capture() const { return static_cast<bool>(cap_); }
+  const capture::Capture* capture() const { return cap_.get(); }
+  const std::optional<pipeline::Project>& project() const { return project_; }
+  int frame_index() const { return frame_; }
+  int frame_count() const;
+  void set_frame(int t);
+  void set_playing(bool p) { playing_ = p; }
+  bool playing() const { return playing_; }
+  bool select_joint(const std::string& bone_name);
+  int selected_bone() const { return selected_bone_; }
+  SkeletonEditor& editor() { return editor_; }
+  JobRunner& jobs() { return jobs_; }
+  /// Starts a step of studio_steps(); false with an error shown when it cannot start.
+  bool start_job(const std::string& name);
+  const std::vector<std::string>& messages() const { return messages_; }
+  void set_shading(Shading s) { shading_ = s; }
+
+  /// Screen position (pixels, top-left origin) of a joint in a camera's image view or in the 3D
+  /// viewport (camera "3d"), as drawn in the last frame; nullopt when not visible.
+  std::optional<Eigen::Vector2d> joint_on_screen(const std::string& view, int bone) const;
+  /// Seconds each frame took, from begin to presented.
+  const std::vector<double>& frame_times() const { return frame_times_; }
+  /// True when the image views of the current frame are decoded and shown.
+  bool views_ready() const;
+
+ private:
+  friend struct StudioPanels;
+  struct ImageViewState {
+    int camera = 0;
+    double zoom = 1.0;
+    Eigen::Vector2d center = Eigen::Vector2d(-1, -1);  // image pixel at the view's centre
+    OverlayToggles overlay;
+    std::unique_ptr<render::Framebuffer> model_fb, composite_fb;
+    cv::Mat model_mask;
+    std::string composite_key, silhouette_key;
+    double xor_pct = -1, jaccard = -1;
+    bool shown = false;
+  };
+  struct ScreenJoints {
+    std::vector<Eigen::Vector2d> pos;
+    std::vector<bool> visible;
+  };
+
+  // studio.cpp
+  void take_snapshots();
+  void reload_outputs();
+  void update_posed_mesh();
+  void handle_shortcuts();
+  void draw_menu();
+  void draw_layout();
+  void message(const std::string& m);
+  Eigen::VectorXd model_pose(int t) const;
+  Eigen::Matrix4d world_from_table(int t) const;
+  // image_view.cpp
+  void draw_image_view(ImageViewState& v, float w, float h);
+  void render_model_silhouette(ImageViewState& v);
+  void composite(ImageViewState& v, unsigned image_tex, unsigned mask_tex);
+  // viewport3d.cpp
+  void draw_viewport(float w, float h);
+  void render_viewport(int w, int h);
+  void rebuild_display_mesh();
+  // panels.cpp
+  void draw_scrubber();
+  void draw_skeleton_panel();
+  void draw_jobs_panel();
+  void draw_plots_panel();
+  void draw_summary_panel();
+  void draw_export_dialog();
+  // joint picking and dragging shared by the views
+  void joint_interaction(const std::string& view, const capture::Camera& cam, const Eigen::Matrix4d& camera_from_table,
+                         const std::function<Eigen::Vector2d(const Eigen::Vector2d&)>& to_screen,
+                         const std::function<Eigen::Vector2d(const Eigen::Vector2d&)>& to_pixel, bool hovered);
+
+  Host& host_;
+  // what is open
+  std::shared_ptr<const capture::Capture> cap_;
+  std::optional<pipeline::Project> project_;
+  std::shared_ptr<const DisplayModel> model_;
+  nlohmann::json report_;
+  std::shared_ptr<const geometry::Mesh> ground_truth_;  // frame-0 ground truth, when the capture has one
+  // editing and time
+  SkeletonEditor editor_;
+  int frame_ = 0;
+  bool playing_ = false, loop_ = true;
+  float play_fps_ = 10.f;
+  double play_accum_ = 0;
+  int selected_bone_ = -1;
+  bool show_placed_skeleton_ = true, show_tracked_skeleton_ = true;
+  MoveMode move_mode_ = MoveMode::kOffset;
+  float scale_factor_ = 1.05f;
+  // jobs
+  JobRunner jobs_;
+  std::shared_ptr<JobOutputs> job_out_;
+  unsigned long poses_seen_ = 0;
+  std::shared_ptr<const std::vector<Eigen::VectorXd>> live_poses_;
+  std::map<std::string, unsigned long> step_skeleton_version_;  // committed edits when each step last ran
+  unsigned long committed_edits_ = 0;
+  JobState last_job_state_ = JobState::kIdle;
+  // views
+  ImageCache cache_;
+  std::vector<ImageViewState> views_;
+  std::unique_ptr<render::CameraRenderer> renderer_;
+  unsigned overlay_program_ = 0, empty_vao_ = 0;
+  std::unique_ptr<render::GpuMesh> display_mesh_;
+  std::unique_ptr<render::Texture> model_texture_;
+  std::string display_mesh_key_, posed_key_;
+  unsigned long posed_version_ = 0;
+  Shading shading_ = Shading::kShaded;
+  std::vector<float> gt_distance_;  // per model vertex (metres), for kDistanceToGt
+  std::string gt_distance_key_;
+  std::future<std::pair<std::string, std::vector<float>>> gt_pending_;
+  OrbitCamera orbit_;
+  std::unique_ptr<render::Framebuffer> viewport_fb_;
+  unsigned long viewport_key_version_ = ~0ul;
+  std::string viewport_key_;
+  std::map<std::string, ScreenJoints> screen_joints_;
+  struct Drag {
+    std::string view;
+    int bone = -1;
+    Eigen::Vector2d grab_offset = Eigen::Vector2d::Zero();
+    Eigen::Vector3d start_point = Eigen::Vector3d::Zero();  // the joint (table frame) when grabbed
+  } drag_;
+  // panels
+  RecentList recent_;
+  FileBrowser browser_;
+  bool show_export_ = false;
+  int export_format_ = 0, export_texture_size_ = 1024;
+  bool export_animation_ = true;
+  char export_path_[512] = {};
+  std::vector<std::string> messages_;
+  std::vector<double> frame_times_;
+};
+
+}  // namespace tt::ui

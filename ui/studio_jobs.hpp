@@ -1,0 +1,45 @@
+#pragma once
+// The steps the studio can run in the background (issue 9, item 6). Each step is one entry that
+// calls a core function with copies of the studio's inputs; hooking a new core stage is one
+// entry in studio_jobs.cpp. Steps publish intermediate results as immutable snapshots.
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/capture/capture.hpp"
+#include "core/pipeline/project.hpp"
+#include "core/util/job.hpp"
+#include "ui/snapshot.hpp"
+
+namespace tt::ui {
+
+/// Copies of what a step reads (taken on the UI thread when it starts).
+struct JobInputs {
+  std::shared_ptr<const capture::Capture> capture;
+  pipeline::Project project;
+  std::shared_ptr<const pipeline::PlacedSkeleton> skeleton;
+  std::shared_ptr<const body::SkinnedModel> model;  // the current skinned model, if any
+};
+
+/// What a running step hands back to the UI.
+struct JobOutputs {
+  Latest<std::vector<Eigen::VectorXd>> poses;  // θ_t while tracking improves them
+  std::atomic<bool> project_changed{false};    // files were written: reload at the end
+};
+
+struct StepDef {
+  std::string name;        // script/CLI name: "check", "track", ...
+  std::string label;       // shown in the jobs panel
+  std::string missing;     // non-empty: why this build cannot run it (button disabled)
+  std::function<void(const JobContext&, const JobInputs&, JobOutputs&)> run;
+  bool uses_skeleton = false;  // marked stale when the skeleton is edited after it ran
+};
+
+const std::vector<StepDef>& studio_steps();
+const StepDef* find_step(const std::string& name);
+
+}  // namespace tt::ui
