@@ -87,15 +87,19 @@ body::SkinnedModel capsule_figure(double voxel_m) {
   const auto tips = body::tip_positions(s, M);
   std::vector<double> radius;
   for (const auto& b : s.bones) radius.push_back(bone_radius(b.name));
-  auto field = [&](const Eigen::Vector3d& p, int* nearest = nullptr) {
+  // Shoulder and hip bars make the torso wider than deep, so that twists show in silhouettes.
+  struct Bar {
+    Eigen::Vector3d a, b;
+    double r;
+  };
+  const auto& Mt = M[s.bone_index("thorax")];
+  const auto& Mr = M[s.bone_index("root")];
+  const Bar bars[2] = {{(Mt * Eigen::Vector4d(-0.15, 0, 0.17, 1)).head<3>(), (Mt * Eigen::Vector4d(0.15, 0, 0.17, 1)).head<3>(), 0.075},
+                       {(Mr * Eigen::Vector4d(-0.1, 0, 0.0, 1)).head<3>(), (Mr * Eigen::Vector4d(0.1, 0, 0.0, 1)).head<3>(), 0.11}};
+  auto field = [&](const Eigen::Vector3d& p) {
     double best = 1e9;
-    for (int b = 0; b < s.bone_count(); ++b) {
-      const double d = segment_distance(p, origins[b], tips[b]) - radius[b];
-      if (d < best) {
-        best = d;
-        if (nearest) *nearest = b;
-      }
-    }
+    for (int b = 0; b < s.bone_count(); ++b) best = std::min(best, segment_distance(p, origins[b], tips[b]) - radius[b]);
+    for (const auto& bar : bars) best = std::min(best, segment_distance(p, bar.a, bar.b) - bar.r);
     return best;
   };
   geometry::ScalarGrid g;
@@ -140,7 +144,7 @@ body::SkinnedModel capsule_figure(double voxel_m) {
 
 TrackInput capsule_rig(int frames, int width, int height, double step_deg, bool distorted) {
   TrackInput in;
-  const double f = 0.55 * height * 3.6 / 1.9 * 0.9;  // the body fills ~50% of the image height
+  const double f = 0.75 * height * 3.6 / 1.9;  // the body fills ~75% of the image height
   auto look_at = [](const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
     const Eigen::Vector3d z = (target - eye).normalized();
     const Eigen::Vector3d x = Eigen::Vector3d(0, 0, -1).cross(z).normalized();
@@ -163,8 +167,8 @@ TrackInput capsule_rig(int frames, int width, int height, double step_deg, bool 
     cam.K << f, 0, (width - 1) / 2.0, 0, f, (height - 1) / 2.0, 0, 0, 1;
     if (distorted) cam.distortion = {-0.08, 0.02, 0.0005, -0.0003, 0.0};
     const Eigen::Vector3d eye =
-        target + 3.6 * Eigen::Vector3d(std::sin(c * 0.6) * std::cos(elev[c]), -std::cos(c * 0.6) * std::cos(elev[c]),
-                                       std::sin(elev[c]));
+        target + 3.6 * Eigen::Vector3d(std::sin(c * M_PI / 2) * std::cos(elev[c]),
+                                       -std::cos(c * M_PI / 2) * std::cos(elev[c]), std::sin(elev[c]));
     cam.world_to_camera = look_at(eye, target);
     in.cameras.push_back(cam);
     in.camera_indices.push_back(c);
@@ -180,7 +184,7 @@ TrackInput capsule_rig(int frames, int width, int height, double step_deg, bool 
   return in;
 }
 
-std::vector<Eigen::VectorXd> wobble_poses(const body::Skeleton& s, int frames, double amp) {
+std::vector<Eigen::VectorXd> wobble_poses(const body::Skeleton& s, int frames, double amp, double period) {
   std::vector<Eigen::VectorXd> poses;
   auto set = [&](Eigen::VectorXd& th, const std::string& bone, int local, double v) {
     const int b = s.bone_index(bone);
@@ -188,7 +192,7 @@ std::vector<Eigen::VectorXd> wobble_poses(const body::Skeleton& s, int frames, d
   };
   for (int t = 0; t < frames; ++t) {
     Eigen::VectorXd th = s.zero_pose();
-    const double a = 2 * M_PI * t / std::max(frames, 2);
+    const double a = 2 * M_PI * t / period;
     set(th, "back", 0, amp * 0.6 * std::sin(a));
     set(th, "back", 2, amp * 0.4 * std::sin(0.7 * a + 1));
     set(th, "thorax", 0, amp * 0.5 * std::sin(1.3 * a + 0.5));

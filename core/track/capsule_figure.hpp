@@ -21,14 +21,14 @@ body::Skeleton capsule_skeleton();
 /// The capsule body meshed at `voxel_m` with weights by distance (up to 4 bones per vertex).
 body::SkinnedModel capsule_figure(double voxel_m = 0.02);
 
-/// Turntable rig: frames rotating by step_deg about z, a side camera and a camera raised 40°,
-/// both width x height, 3.6 m away, focal length scaled to the image height, with mild radial
-/// distortion when distorted is true.
+/// Turntable rig: frames rotating by step_deg about z, a level camera in front and a camera
+/// 90° around and raised 40°, both width x height, 3.6 m away, the body filling ~75% of the
+/// image height, with mild radial distortion when distorted is true.
 TrackInput capsule_rig(int frames, int width, int height, double step_deg = 12.0, bool distorted = false);
 
-/// A smooth "wobble" of amplitude amp_deg on back, thorax, arms and legs plus a few mm of root
-/// sway, frames 0..T-1 (frame 0 is not the rest pose).
-std::vector<Eigen::VectorXd> wobble_poses(const body::Skeleton& s, int frames, double amp_deg);
+/// A smooth "wobble" of amplitude amp_deg on back, thorax and arms plus a few mm of root sway,
+/// one period every period_frames (frame 0 is not the rest pose).
+std::vector<Eigen::VectorXd> wobble_poses(const body::Skeleton& s, int frames, double amp_deg, double period_frames = 30);
 
 /// Fills rig.masks with the model's silhouettes at the given poses (CPU rasteriser).
 void render_masks(const body::SkinnedModel& model, const std::vector<Eigen::VectorXd>& poses, TrackInput& rig);

@@ -10,9 +10,9 @@ constexpr int kSubBits = 8;                  // 1/256 pixel fixed point, as GPUs
 constexpr std::int64_t kSub = 1 << kSubBits;
 constexpr float kGuard = 1 << 20;            // vertices clamped to +-2^20 px (guard band)
 
-inline std::int64_t to_fixed(float v) {
-  v = std::min(std::max(v, -kGuard), kGuard);
-  return static_cast<std::int64_t>(std::llround(static_cast<double>(v) * kSub));
+inline int to_fixed(double v) {
+  v = std::min(std::max(v, -static_cast<double>(kGuard)), static_cast<double>(kGuard));
+  return static_cast<int>(std::lrint(v * kSub));  // round to nearest (default rounding mode)
 }
 // Edge a->b owns the pixel centres lying exactly on it when it points "down" (dy > 0) or,
 // horizontal, to the right; the reverse edge of a neighbour then does not: shared edges are
@@ -33,12 +33,38 @@ PixelBox PixelBox::clipped(int width, int height) const {
 }
 
 void project_vertices(const capture::Projector& proj, const std::vector<geometry::Vec3f>& points, ProjectedMesh& out) {
-  out.uv.resize(points.size());
-  out.ok.resize(points.size());
-  for (size_t i = 0; i < points.size(); ++i) {
-    Eigen::Vector2d uv;
-    out.ok[i] = proj.project(points[i].cast<double>(), uv) ? 1 : 0;
-    out.uv[i] = uv.cast<float>();
+  const size_t n = points.size();
+  out.uv.resize(n);
+  out.ok.resize(n);
+  out.fixed.resize(n);
+  const Eigen::Matrix3d R = proj.P.leftCols<3>();
+  const Eigen::Vector3d t = proj.P.col(3);
+  // The common k1 k2 p1 p2 [k3] model inline (capture::distort_normalized otherwise).
+  const bool simple = proj.distorted && proj.dist.size() <= 5;
+  const auto c = [&](size_t i) { return i < proj.dist.size() ? proj.dist[i] : 0.0; };
+  const double k1 = c(0), k2 = c(1), p1 = c(2), p2 = c(3), k3 = c(4);
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d X = R * points[i].cast<double>() + t;
+    if (X.z() <= 1e-6) {
+      out.ok[i] = 0;
+      out.uv[i].setZero();
+      out.fixed[i].setZero();
+      continue;
+    }
+    double x = X.x() / X.z(), y = X.y() / X.z();
+    if (simple) {
+      const double r2 = x * x + y * y, radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
+      const double xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
+      const double yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+      x = xd, y = yd;
+    } else if (proj.distorted) {
+      const Eigen::Vector2d d = capture::distort_normalized(proj.dist, {x, y});
+      x = d.x(), y = d.y();
+    }
+    const double u = proj.fx * x + proj.skew * y + proj.cx, v = proj.fy * y + proj.cy;
+    out.ok[i] = 1;
+    out.uv[i] = Eigen::Vector2f(static_cast<float>(u), static_cast<float>(v));
+    out.fixed[i] = Eigen::Vector2i(to_fixed(u), to_fixed(v));
   }
 }
 
@@ -54,12 +80,19 @@ void MaskBuffer::reset(int width, int height) {
 void rasterise_silhouette(const ProjectedMesh& p, const std::vector<geometry::Tri>& triangles, int width, int height,
                           bool front_only, MaskBuffer& out) {
   out.reset(width, height);
+  if (p.fixed.size() != p.uv.size()) {  // filled by hand (tests): derive the fixed-point copy
+    ProjectedMesh q = p;
+    q.fixed.resize(q.uv.size());
+    for (size_t i = 0; i < q.uv.size(); ++i) q.fixed[i] = Eigen::Vector2i(to_fixed(q.uv[i].x()), to_fixed(q.uv[i].y()));
+    rasterise_silhouette(q, triangles, width, height, front_only, out);
+    return;
+  }
   int bx0 = width, by0 = height, bx1 = 0, by1 = 0;
   for (const auto& t : triangles) {
     if (!p.ok[t[0]] || !p.ok[t[1]] || !p.ok[t[2]]) continue;
-    std::int64_t ax = to_fixed(p.uv[t[0]].x()), ay = to_fixed(p.uv[t[0]].y());
-    std::int64_t bx = to_fixed(p.uv[t[1]].x()), by = to_fixed(p.uv[t[1]].y());
-    std::int64_t cx = to_fixed(p.uv[t[2]].x()), cy = to_fixed(p.uv[t[2]].y());
+    std::int64_t ax = p.fixed[t[0]].x(), ay = p.fixed[t[0]].y();
+    std::int64_t bx = p.fixed[t[1]].x(), by = p.fixed[t[1]].y();
+    std::int64_t cx = p.fixed[t[2]].x(), cy = p.fixed[t[2]].y();
     const std::int64_t area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
     if (area == 0) continue;
     if (area > 0) {

@@ -29,6 +29,7 @@ struct PixelBox {
 struct ProjectedMesh {
   std::vector<Eigen::Vector2f> uv;
   std::vector<std::uint8_t> ok;
+  std::vector<Eigen::Vector2i> fixed;  // uv in 1/256 pixel, clamped to the +-2^20 px guard band
 };
 
 /// Projects points (in the frame that `proj` maps to the camera) into pixels.

@@ -103,6 +103,7 @@ std::vector<geometry::Vec3f> TrackProblem::posed_vertices(const Eigen::VectorXd&
 
 double TrackProblem::sil_energy(int t, const Eigen::VectorXd& theta) const {
   const auto posed = posed_vertices(theta);
+  ++frame_renders_;
   std::vector<double> e(view_count(), 0.0);
   tt::parallel_for(0, view_count(), [&](size_t k) {
     const auto& cam = input_.camera(static_cast<int>(k));

@@ -18,6 +18,7 @@
 //    "foot" (else the two lowest leaf bones of the rest pose).
 // Joint limits: every pose is clamped to the skeleton's limits before it is evaluated
 // (projection), so the energy of a pose outside the limits is that of its projection.
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -97,6 +98,9 @@ class TrackProblem {
   /// Per freedom: the factor that turns its value into E_smooth units (π/180 or 1).
   const Eigen::VectorXd& smooth_scale() const { return smooth_scale_; }
 
+  /// Frames rendered by sil_energy so far (each renders all views of one frame).
+  long frame_renders() const { return frame_renders_.load(); }
+
   /// All terms for all frames (frames rendered in parallel).
   EnergyTerms energy(const std::vector<Eigen::VectorXd>& poses) const;
   /// Combines per-frame silhouette terms with the priors of the (clamped) poses.
@@ -112,6 +116,7 @@ class TrackProblem {
   std::vector<Eigen::Matrix4d> rest_inverse_;             // M̂_b^{-1}
   std::vector<int> foot_bones_;
   Eigen::VectorXd smooth_scale_;
+  mutable std::atomic<long> frame_renders_{0};
 };
 
 /// Bones whose name contains "foot" (case-insensitive); else the two lowest leaves at rest.
