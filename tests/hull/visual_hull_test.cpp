@@ -14,6 +14,12 @@ using namespace tt::test;
 
 namespace {
 
+std::string cam_name(const char* prefix, long i) {
+  std::string s(prefix);
+  s.append(std::to_string(i));
+  return s;
+}
+
 void expect_closed_manifold(const geometry::Mesh& m) {
   const auto t = geometry::analyse_topology(m);
   EXPECT_TRUE(t.closed);
@@ -30,7 +36,7 @@ hull::Piece sphere_piece(const Vector3d& c, double r, int n, double dist = 2.0, 
   p.name = "sphere";
   int i = 0;
   for (const Vector3d& d : sphere_directions(n)) {
-    const auto cam = look_at_camera("c" + std::to_string(i++), c + dist * d, c, f, 640, 480, k);
+    const auto cam = look_at_camera(cam_name("c", i++), c + dist * d, c, f, 640, 480, k);
     p.views.push_back(make_view(cam, cam.world_to_camera, sphere_hit(c, r)));
   }
   return p;
@@ -85,7 +91,7 @@ TEST(VisualHull, BoxFromThreeAxisViewsIsTheBox) {
   for (int a = 0; a < 3; ++a) {
     Vector3d d = Vector3d::Zero();
     d[a] = 1;
-    const auto cam = look_at_camera("axis" + std::to_string(a), c + dist * d, c, f);
+    const auto cam = look_at_camera(cam_name("axis", a), c + dist * d, c, f);
     p.views.push_back(make_view(cam, cam.world_to_camera, box_hit(lo, hi)));
   }
   hull::Options opt;
@@ -121,7 +127,7 @@ TEST(VisualHull, TorusSeenFromAboveAndBelowHasItsHoleClosed) {
     for (double a_deg : {-35.0, 0.0, 35.0}) {
       const double a = a_deg * M_PI / 180;
       const Vector3d d(std::sin(a), 0, s * std::cos(a));
-      const auto cam = look_at_camera("t" + std::to_string(i++), c + 2.5 * d, c, 900);
+      const auto cam = look_at_camera(cam_name("t", i++), c + 2.5 * d, c, 900);
       p.views.push_back(make_view(cam, cam.world_to_camera, torus_hit(c, R, r)));
     }
   hull::Options opt;
@@ -149,9 +155,9 @@ TEST(VisualHull, PiecesInTheirOwnFramesUniteIntoOneManifold) {
     M.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.3 * static_cast<double>(t), Vector3d(0.2, 0.3, 1).normalized()).toRotationMatrix();
     M.topRightCorner<3, 1>() = Vector3d(0.02 * static_cast<double>(t), -0.01 * static_cast<double>(t), 0.5);
     const Vector3d world_centre = (M * ca.homogeneous()).head<3>();
-    const auto cam = look_at_camera("c" + std::to_string(t), world_centre + 1.5 * dirs[t], world_centre, 1000);
+    const auto cam = look_at_camera(cam_name("c", t), world_centre + 1.5 * dirs[t], world_centre, 1000);
     a.views.push_back(make_view(cam, cam.world_to_camera * M, sphere_hit(ca, r)));
-    const auto cam_b = look_at_camera("b" + std::to_string(t), cb + 1.5 * dirs[t], cb, 1000);
+    const auto cam_b = look_at_camera(cam_name("b", t), cb + 1.5 * dirs[t], cb, 1000);
     b.views.push_back(make_view(cam_b, cam_b.world_to_camera, sphere_hit(cb, r)));
   }
   // A goes to the output frame displaced by 0.1 in y; its box is its sphere's.
@@ -188,7 +194,7 @@ TEST(VisualHull, DomeWithOneFrameFindsAnOffCentreSubject) {
   for (const Vector3d& d : sphere_directions(20)) {
     if (d.z() < -0.2) continue;  // a dome: cameras above the floor
     const Vector3d eye = Vector3d(0, 0, 0) + 3.0 * d;  // centred on the origin, subject off-centre
-    const auto cam = look_at_camera("d" + std::to_string(i++), eye, c, 700);
+    const auto cam = look_at_camera(cam_name("d", i++), eye, c, 700);
     p.views.push_back(make_view(cam, cam.world_to_camera, sphere_hit(c, 0.25)));
   }
   const geometry::Box3 box = hull::working_volume(p, {}, 0.0);
@@ -215,7 +221,7 @@ TEST(VisualHull, DistortedCamerasAreHonoured) {
   for (const Vector3d& d : sphere_directions(12)) {
     const Vector3d eye = c + 1.6 * d;
     const Vector3d side = d.cross(std::abs(d.z()) > 0.9 ? Vector3d::UnitX() : Vector3d::UnitZ()).normalized();
-    const auto cam = look_at_camera("k" + std::to_string(i++), eye, c + 0.35 * side, 600, 640, 480, {-0.3, 0.1, 0.002, -0.002, 0.0});
+    const auto cam = look_at_camera(cam_name("k", i++), eye, c + 0.35 * side, 600, 640, 480, {-0.3, 0.1, 0.002, -0.002, 0.0});
     p.views.push_back(make_view(cam, cam.world_to_camera, sphere_hit(c, r)));
   }
   hull::Options opt;

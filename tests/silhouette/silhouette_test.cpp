@@ -32,14 +32,14 @@ struct Figure {
   cv::Mat image, mask;
 };
 
-// Draws the figure 4x supersampled and composites its box-filtered coverage over img (true
+// Draws the figure 3x supersampled and composites its box-filtered coverage over img (true
 // anti-aliasing); the true mask is coverage >= 1/2.
 void draw_figure(cv::Mat& img, cv::Mat& mask, cv::Point2f o, float s, bool arms_out) {
   struct Part {
     std::vector<cv::Point2f> poly;
     cv::Scalar bgr;
   };
-  constexpr int kSs = 4;
+  constexpr int kSs = 3;
   auto P = [&](float x, float y) { return cv::Point2f(o.x + s * x, o.y + s * y); };
   const cv::Scalar skin(120, 150, 205);
   std::vector<Part> parts = {
