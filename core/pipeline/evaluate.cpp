@@ -70,3 +70,33 @@ std::optional<double> joint_angle_error_deg(const body::Skeleton& a, const std::
 }
 
 }  // namespace tt::pipeline
+
+#include "core/capture/capture.hpp"
+#include "core/track/silhouette_renderer.hpp"
+#include "core/util/parallel.hpp"
+
+namespace tt::pipeline {
+
+std::vector<double> heldout_jaccard_per_frame(const capture::Capture& cap, const std::vector<cv::Mat>& holdout_masks,
+                                              const geometry::Mesh& topology,
+                                              const std::function<std::vector<geometry::Vec3f>(int)>& mesh_at) {
+  const std::vector<int> hold = cap.holdout_cameras();
+  const int T = static_cast<int>(cap.frames.size());
+  if (hold.empty()) return {};
+  const auto renderer = track::make_silhouette_renderer(track::RenderBackend::kCpu, topology);
+  std::vector<double> out(static_cast<size_t>(T), 0.0);
+  tt::parallel_for(0, static_cast<size_t>(T), [&](size_t t) {
+    const auto verts = mesh_at(static_cast<int>(t));
+    double sum = 0;
+    for (size_t h = 0; h < hold.size(); ++h) {
+      const int c = hold[h];
+      track::MaskBuffer buf;
+      renderer->render(verts, cap.cameras[static_cast<size_t>(c)], cap.camera_from_table(c, static_cast<int>(t)), buf);
+      sum += jaccard(buf.mask, holdout_masks[t * hold.size() + h]);
+    }
+    out[t] = sum / static_cast<double>(hold.size());
+  });
+  return out;
+}
+
+}  // namespace tt::pipeline

@@ -1,5 +1,6 @@
 #pragma once
 // Evaluation as in the paper: held-out camera Jaccard (Table 2) and ground-truth distances (Fig. 5).
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -33,5 +34,19 @@ geometry::Mesh colour_by_distance(const geometry::Mesh& gt, const std::vector<fl
 /// by name, over all frames; nullopt when no freedom matches.
 std::optional<double> joint_angle_error_deg(const body::Skeleton& a, const std::vector<Eigen::VectorXd>& pa,
                                             const body::Skeleton& b, const std::vector<Eigen::VectorXd>& pb);
+
+}  // namespace tt::pipeline
+
+namespace tt::capture { struct Capture; }
+namespace tt::body { struct SkinnedModel; }
+
+namespace tt::pipeline {
+
+/// Held-out Jaccard per frame (mean over the holdout cameras): the model's silhouette in frame t
+/// against the holdout masks. mesh_at(t) gives the model's vertices in the table frame at frame t
+/// (a static mesh returns the same vertices for every t). Empty when there is no holdout camera.
+std::vector<double> heldout_jaccard_per_frame(const capture::Capture& cap, const std::vector<cv::Mat>& holdout_masks,
+                                              const geometry::Mesh& topology,
+                                              const std::function<std::vector<geometry::Vec3f>(int)>& mesh_at);
 
 }  // namespace tt::pipeline

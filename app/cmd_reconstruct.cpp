@@ -1,0 +1,88 @@
+// turntable reconstruct CAPTURE --out DIR: the whole method, headless.
+#include <iostream>
+
+#include "app/command.hpp"
+#include "core/pipeline/reconstruct.hpp"
+#include "core/util/error.hpp"
+
+namespace {
+struct Args {
+  std::string capture, out, optimizer = "fast", skeleton, backend = "cpu";
+  int iterations = 4, texture_size = 1024, grow_px = 6;
+  double voxel_mm = 5.0;
+  bool no_texture = false, no_reuse = false, json = false, quiet = false;
+};
+
+tt::app::Registrar reg(
+    "reconstruct", "Run the whole method on a capture: initial hull, skeleton fit, skinning, tracking and refinement iterations, texture, glTF; report.json",
+    [](CLI::App& sub) -> tt::app::RunFn {
+      auto a = std::make_shared<Args>();
+      sub.add_option("capture", a->capture, "Capture folder")->required();
+      sub.add_option("--out", a->out, "Project folder (default: <capture>.project next to the capture)");
+      sub.add_option("--iterations", a->iterations, "Tracking/refinement iterations")->check(CLI::Range(0, 50))->capture_default_str();
+      sub.add_option("--optimizer", a->optimizer, "Tracking optimiser: fast | powell (the paper's)")
+          ->check(CLI::IsMember({"fast", "powell"}))->capture_default_str();
+      sub.add_option("--skeleton", a->skeleton, "A placed skeleton (skeleton.json as the studio saves it) instead of the automatic fit");
+      sub.add_option("--voxel-mm", a->voxel_mm, "Hull voxel size in millimetres")->check(CLI::Range(0.5, 50.0))->capture_default_str();
+      sub.add_option("--grow-px", a->grow_px, "Growth of the silhouettes for the initial hull (paper: 5-6)")->check(CLI::Range(0, 50))->capture_default_str();
+      sub.add_option("--texture-size", a->texture_size, "Texture atlas size in pixels")->check(CLI::Range(64, 8192))->capture_default_str();
+      sub.add_option("--backend", a->backend, "Silhouette renderer for tracking: cpu | gl")->check(CLI::IsMember({"cpu", "gl"}))->capture_default_str();
+      sub.add_flag("--no-texture", a->no_texture, "Skip texture baking and glTF export");
+      sub.add_flag("--no-reuse", a->no_reuse, "Recompute every step even when its inputs are unchanged");
+      sub.add_flag("--json", a->json, "Print report.json on standard output");
+      sub.add_flag("-q,--quiet", a->quiet, "No progress output");
+      return [a] {
+        tt::pipeline::ProjectSettings s;
+        s.iterations = a->iterations;
+        s.optimizer = a->optimizer;
+        s.voxel_mm = a->voxel_mm;
+        s.grow_px = a->grow_px;
+        s.texture_size = a->texture_size;
+        const auto dir = a->out.empty() ? tt::pipeline::default_project_dir(a->capture) : std::filesystem::path(a->out);
+        const auto project = tt::pipeline::create_project(dir, a->capture, s);
+        tt::pipeline::ReconstructOptions o;
+        o.settings = s;
+        if (!a->skeleton.empty()) o.skeleton_file = a->skeleton;
+        o.texture = !a->no_texture;
+        o.reuse = !a->no_reuse;
+        o.backend = a->backend;
+        const auto report = tt::pipeline::reconstruct(project, o, tt::app::cli_job(a->quiet));
+        tt::app::end_progress();
+        if (a->json) {
+          std::cout << report.dump(2) << "\n";
+        } else {
+          const auto& h = report["heldout_jaccard"];
+          std::cout << "project " << project.root.string() << "\n";
+          if (h["refined"].is_number())
+            std::cout << "  held-out Jaccard: SFS " << h["sfs"].get<double>() << "  initial " << h["initial"].get<double>()
+                      << "  refined " << h["refined"].get<double>() << "\n";
+          else
+            std::cout << "  held-out Jaccard: none (" << h.value("reason", "") << ")\n";
+          if (report.contains("ground_truth")) {
+            const auto& d = report["ground_truth"]["distance_mm"];
+            std::cout << "  ground truth -> model mean distance: SFS " << d["sfs"]["gt_to_model"]["mean"].get<double>()
+                      << " mm, refined " << d["refined"]["gt_to_model"]["mean"].get<double>() << " mm\n";
+          }
+          const auto& m = report["model"];
+          std::cout << "  model: " << m["vertices"] << " vertices, " << m["triangles"] << " triangles, "
+                    << (m["closed"].get<bool>() && m["manifold"].get<bool>() ? "closed 2-manifold" : "NOT closed/manifold")
+                    << ", " << m["components"] << " component(s)\n";
+          std::cout << "  total time: " << report["timing_s"]["total"].get<double>() << " s\n";
+        }
+        return 0;
+      };
+    });
+
+tt::app::Registrar reg_eval(
+    "eval", "Evaluate a project's final model or a mesh (table frame, frame 0) against a capture: held-out Jaccard, ground-truth distance (JSON)",
+    [](CLI::App& sub) -> tt::app::RunFn {
+      auto target = std::make_shared<std::string>();
+      auto capture = std::make_shared<std::string>();
+      sub.add_option("model", *target, "Project folder or mesh (.ply)")->required();
+      sub.add_option("capture", *capture, "Capture folder")->required();
+      return [target, capture] {
+        std::cout << tt::pipeline::evaluate_path(*target, *capture, tt::app::cli_job(true)).dump(2) << "\n";
+        return 0;
+      };
+    });
+}  // namespace

@@ -1,0 +1,315 @@
+#include "core/pipeline/reconstruct.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <sstream>
+
+#include "core/body/bone_heat.hpp"
+#include "core/body/default_skeleton.hpp"
+#include "core/body/skeleton_fit.hpp"
+#include "core/capture/capture.hpp"
+#include "core/geometry/ply_io.hpp"
+#include "core/hull/visual_hull.hpp"
+#include "core/pipeline/evaluate.hpp"
+#include "core/pipeline/plot.hpp"
+#include "core/pipeline/stages.hpp"
+#include "core/refine/bone_pieces.hpp"
+#include "core/silhouette/capture_silhouettes.hpp"
+#include "core/track/tracker.hpp"
+#include "core/util/error.hpp"
+#include "core/util/file_io.hpp"
+
+namespace tt::pipeline {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Stamps: a hash of everything a step's output depends on; a step whose stamp file matches is reused.
+std::string hash_text(const std::string& s) {
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ULL;
+  char b[20];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+  return b;
+}
+
+struct Stamps {
+  fs::path file;
+  json j = json::object();
+  bool reuse = true;
+  std::string get(const std::string& step) const { return j.value(step, ""); }
+  bool fresh(const std::string& step, const std::string& stamp, const std::vector<fs::path>& outputs) const {
+    if (!reuse || get(step) != stamp) return false;
+    for (const auto& p : outputs)
+      if (!fs::exists(p)) return false;
+    return true;
+  }
+  void set(const std::string& step, const std::string& stamp) {
+    j[step] = stamp;
+    write_json_atomic(file, j);
+  }
+};
+
+json terms_json(const track::EnergyTerms& e) {
+  return {{"sil", e.sil}, {"kin", e.kin}, {"smooth", e.smooth}, {"total", e.total}};
+}
+
+json topology_json(const geometry::Mesh& m) {
+  const auto t = geometry::analyse_topology(m);
+  return {{"vertices", m.vertices.size()}, {"triangles", m.triangles.size()}, {"closed", t.closed},
+          {"manifold", t.manifold}, {"components", t.components}};
+}
+
+}  // namespace
+
+const char* step_name(Step s) {
+  switch (s) {
+    case Step::kSegment: return "segment";
+    case Step::kInitialHull: return "initial_hull";
+    case Step::kFit: return "fit";
+    case Step::kSkin: return "skin";
+    case Step::kTrack: return "track";
+    case Step::kRefine: return "refine";
+    case Step::kLoop: return "loop";
+    case Step::kTexture: return "texture";
+    case Step::kExport: return "export";
+  }
+  return "?";
+}
+
+json reconstruct(const Project& project, const ReconstructOptions& options, const JobContext& ctx,
+                 const SnapshotFn& on_snapshot) {
+  const auto t_total = Clock::now();
+  const ProjectSettings& S = options.settings;
+  const capture::Capture cap = capture::read_capture(project.capture);
+  const std::vector<int> recon = cap.reconstruct_cameras();
+  if (recon.empty()) input_error(project.capture.string() + ": no camera with role \"reconstruct\"");
+  std::vector<int> frames(cap.frames.size());
+  for (size_t t = 0; t < frames.size(); ++t) frames[t] = static_cast<int>(t);
+  const int T = static_cast<int>(frames.size());
+
+  Stamps stamps{project.path("steps.json")};
+  stamps.reuse = options.reuse;
+  if (options.reuse && fs::exists(stamps.file)) stamps.j = read_json(stamps.file);
+  const std::string capture_stamp = hash_text(read_file(project.capture / "capture.json"));
+
+  json report;
+  json timing;
+  report["capture"] = project.capture.string();
+  report["settings"] = {{"iterations", S.iterations}, {"optimizer", S.optimizer}, {"voxel_mm", S.voxel_mm},
+                        {"grow_px", S.grow_px}, {"backend", options.backend}};
+
+  // ---- Silhouettes (segment when the capture has no masks) -------------------------------
+  auto t0 = Clock::now();
+  ctx.report(0.0, "segment", "silhouettes");
+  const silhouette::SilhouetteSet sils = silhouette::load_silhouettes(cap, recon, frames, 0.f, {}, ctx);
+  timing["segment"] = since(t0);
+  silhouette::SilhouetteSet grown = sils;
+  for (auto& s : grown.items) s = std::make_shared<const silhouette::Silhouette>(s->grown(static_cast<float>(S.grow_px)));
+
+  hull::Options hopt;
+  hopt.voxel_m = S.voxel_mm / 1000.0;
+
+  // ---- Plain SFS (evaluation baseline) and the initial hull of grown silhouettes ----------
+  t0 = Clock::now();
+  const std::string sfs_stamp = hash_text(capture_stamp + "sfs" + std::to_string(S.voxel_mm));
+  geometry::Mesh sfs;
+  if (stamps.fresh("sfs", sfs_stamp, {project.path("sfs_hull.ply")})) {
+    sfs = geometry::read_ply(project.path("sfs_hull.ply"));
+  } else {
+    sfs = hull::extract({hull::capture_piece(cap, sils)}, hopt, ctx);
+    geometry::write_ply(project.path("sfs_hull.ply"), sfs);
+    stamps.set("sfs", sfs_stamp);
+  }
+  const double sfs_seconds = since(t0);
+  t0 = Clock::now();
+  const std::string init_stamp = hash_text(capture_stamp + "init" + std::to_string(S.voxel_mm) + std::to_string(S.grow_px));
+  geometry::Mesh initial;
+  if (stamps.fresh("initial_hull", init_stamp, {project.path("initial_hull.ply")})) {
+    initial = geometry::read_ply(project.path("initial_hull.ply"));
+  } else {
+    initial = hull::extract({hull::capture_piece(cap, grown)}, hopt, ctx);
+    geometry::write_ply(project.path("initial_hull.ply"), initial);
+    stamps.set("initial_hull", init_stamp);
+  }
+  timing["initial_hull"] = since(t0);
+  timing["sfs_hull"] = sfs_seconds;
+
+  // ---- Skeleton: the operator's placement, a given file, or the automatic fit -------------
+  t0 = Clock::now();
+  PlacedSkeleton placed;
+  std::string fit_stamp;
+  const fs::path skel_file = project.path("skeleton.json");
+  if (options.skeleton_file) {
+    placed = load_placed_skeleton(*options.skeleton_file);
+    placed.source = "edited";
+    save_placed_skeleton(skel_file, placed);
+    fit_stamp = hash_text(read_file(skel_file));
+  } else if (fs::exists(skel_file) && load_placed_skeleton(skel_file).source == "edited") {
+    placed = load_placed_skeleton(skel_file);
+    fit_stamp = hash_text(read_file(skel_file));
+  } else if (stamps.fresh("fit", hash_text(init_stamp + "fit"), {skel_file})) {
+    placed = load_placed_skeleton(skel_file);
+    fit_stamp = hash_text(init_stamp + "fit");
+  } else {
+    ctx.report(0.0, "fit", "automatic skeleton guess + IK");
+    const body::FitResult fit = body::fit_skeleton(body::default_skeleton(), initial);
+    placed.skeleton = fit.skeleton;
+    placed.pose = fit.theta;
+    placed.source = "auto";
+    save_placed_skeleton(skel_file, placed);
+    fit_stamp = hash_text(init_stamp + "fit");
+    stamps.set("fit", fit_stamp);
+  }
+  timing["fit"] = since(t0);
+  report["skeleton_source"] = placed.source;
+
+  // ---- Skin: bone heat in the fitted pose, rest vertices by the inverse of Eq. 2 ----------
+  t0 = Clock::now();
+  auto skin = [&](const geometry::Mesh& posed, const Eigen::VectorXd& theta, json* warnings) {
+    body::SkinnedModel m;
+    m.skeleton = placed.skeleton;
+    const body::BoneHeatResult heat = body::bone_heat_weights(posed, m.skeleton, theta, {}, &ctx);
+    m.weights = heat.weights;
+    m.rest = posed;
+    m.rest.normals.clear();
+    m.rest.vertices = body::unpose_vertices(m.skeleton, posed.vertices, m.weights, theta);
+    if (warnings) {
+      const auto& r = heat.report;
+      *warnings = {{"vertices", r.vertices}, {"components", r.components}, {"islands_attached", r.islands_attached},
+                   {"vertices_without_visible_bone", r.vertices_without_visible_bone},
+                   {"zero_sum_vertices", r.zero_sum_vertices}, {"warnings", r.warnings}};
+    }
+    return m;
+  };
+  body::SkinnedModel model;
+  const std::string skin_stamp = hash_text(fit_stamp + init_stamp + "skin");
+  const fs::path iter0 = project.iteration_dir(0);
+  if (stamps.fresh("skin", skin_stamp, {iter0 / "rest.ply", iter0 / "weights.json"})) {
+    model = load_skinned_model(iter0);
+  } else {
+    json warn;
+    model = skin(initial, placed.pose, &warn);
+    save_skinned_model(iter0, model);
+    stamps.set("skin", skin_stamp);
+    report["skin_report"] = warn;
+  }
+  timing["skin"] = since(t0);
+  std::vector<Eigen::VectorXd> poses(static_cast<size_t>(T), placed.pose);
+  if (on_snapshot)
+    on_snapshot({"skin", 0, std::make_shared<const body::SkinnedModel>(model),
+                 std::make_shared<const std::vector<Eigen::VectorXd>>(poses)});
+
+  // ---- Iterate: track, then refine --------------------------------------------------------
+  track::TrackInput tin;
+  tin.cameras = cap.cameras;
+  tin.frames = cap.frames;
+  tin.camera_indices = recon;
+  tin.masks.assign(static_cast<size_t>(T), {});
+  for (int t = 0; t < T; ++t)
+    for (int c : recon) tin.masks[static_cast<size_t>(t)].push_back(sils.at(c, t)->mask());
+  track::TrackOptions topt;
+  topt.optimizer = track::parse_optimizer(S.optimizer);
+  topt.backend = track::parse_backend(options.backend);
+
+  json per_iteration = json::array(), timing_iter = json::array(), refine_energy = json::array();
+  std::optional<track::EnergyTerms> initial_energy;
+  std::string prev_stamp = skin_stamp;
+  for (int k = 1; k <= S.iterations; ++k) {
+    ctx.check_stop();
+    const fs::path dir = project.iteration_dir(k);
+    const std::string stamp = hash_text(prev_stamp + "iter" + std::to_string(k) + S.optimizer + options.backend);
+    json it_timing;
+    if (stamps.fresh("iter_" + std::to_string(k), stamp, {dir / "poses.json", dir / "rest.ply", dir / "energy.json"})) {
+      poses = load_poses(dir / "poses.json", placed.skeleton);
+      model = load_skinned_model(dir);
+      const json e = read_json(dir / "energy.json");
+      per_iteration.push_back(e.at("after_track"));
+      if (!initial_energy && k == 1) report["energy_initial_cached"] = e.at("initial");
+      it_timing = e.at("timing");
+    } else {
+      auto tt0 = Clock::now();
+      JobContext sub = ctx;
+      const double base = static_cast<double>(k - 1) / S.iterations;
+      sub.on_progress = [&](const ProgressInfo& p) {
+        ctx.report(base + p.fraction * 0.8 / S.iterations, "track", "iteration " + std::to_string(k) + ": " + p.message);
+      };
+      const track::TrackResult tr = track::track(model, tin, poses, topt, sub);
+      poses = tr.poses;
+      if (k == 1) initial_energy = tr.initial;
+      it_timing["track"] = since(tt0);
+      if (on_snapshot)
+        on_snapshot({"track", k, std::make_shared<const body::SkinnedModel>(model),
+                     std::make_shared<const std::vector<Eigen::VectorXd>>(poses)});
+      // Refine: union of per-bone hulls in each bone's frame (Eq. 7), meshed at frame 0.
+      tt0 = Clock::now();
+      ctx.report(base + 0.8 / S.iterations, "refine", "iteration " + std::to_string(k));
+      const auto pieces = refine::bone_pieces(model, poses, cap, sils);
+      const geometry::Mesh refined = hull::extract(pieces, hopt, ctx);
+      model = skin(refined, poses[0], nullptr);
+      it_timing["refine"] = since(tt0);
+      save_poses(dir / "poses.json", placed.skeleton, poses);
+      geometry::write_ply(dir / "mesh.ply", refined);
+      save_skinned_model(dir, model);
+      const json after = terms_json(tr.final);
+      per_iteration.push_back(after);
+      json curve = json::array();
+      for (const auto& r : tr.curve) curve.push_back({{"iteration", r.iteration}, {"level", r.level_factor},
+                                                      {"seconds", r.seconds}, {"energy", terms_json(r.energy)}});
+      write_json_atomic(dir / "energy.json", {{"initial", terms_json(tr.initial)}, {"after_track", after},
+                                              {"timing", it_timing}, {"curve", curve}});
+      stamps.set("iter_" + std::to_string(k), stamp);
+      if (on_snapshot)
+        on_snapshot({"refine", k, std::make_shared<const body::SkinnedModel>(model),
+                     std::make_shared<const std::vector<Eigen::VectorXd>>(poses)});
+    }
+    timing_iter.push_back(it_timing);
+    prev_stamp = stamp;
+  }
+  timing["iterations"] = timing_iter;
+  save_skinned_model(project.path("final"), model);
+  save_poses(project.path("final/poses.json"), model.skeleton, poses);
+  const geometry::Mesh final_mesh = body::pose_mesh(model, poses[0]);
+  geometry::write_ply(project.path("model.ply"), final_mesh);
+
+  // ---- Energy after refinement is re-evaluated by the tracker's own energy ----------------
+  json energy;
+  if (initial_energy) energy["initial"] = terms_json(*initial_energy);
+  else if (report.contains("energy_initial_cached")) energy["initial"] = report["energy_initial_cached"];
+  report.erase("energy_initial_cached");
+  energy["per_iteration"] = per_iteration;
+  energy["units"] = "sil: XOR pixels / image area summed over images (Eq. 4); kin: see track/track_problem.hpp; smooth: degrees^2";
+  report["energy"] = energy;
+
+  // ---- Texture and export ------------------------------------------------------------------
+  t0 = Clock::now();
+  if (options.texture) {
+    ctx.report(0.95, "texture", "baking");
+    const StageTiming st = texture_and_export(project, cap, model, poses, S.texture_size, ctx);
+    timing["texture"] = st.texture_s;
+    timing["export"] = st.export_s;
+  } else {
+    timing["texture"] = 0.0;
+    timing["export"] = 0.0;
+  }
+
+  // ---- Evaluation ----------------------------------------------------------------------------
+  ctx.report(0.98, "eval", "held-out Jaccard and ground truth");
+  json eval = evaluate_models(cap, sfs, initial, model, poses, project.path(""));
+  for (auto& [k, v] : eval.items()) report[k] = v;
+  report["model"] = topology_json(final_mesh);
+  timing["total"] = since(t_total);
+  report["timing_s"] = timing;
+  write_json_atomic(project.path("report.json"), report);
+  write_report_plots(project, report);
+  ctx.report(1.0, "done", "");
+  return report;
+}
+
+}  // namespace tt::pipeline
