@@ -173,9 +173,15 @@ nlohmann::json track_result_to_json(const body::Skeleton& s, const TrackResult& 
 
 std::vector<Eigen::VectorXd> poses_from_json(const body::Skeleton& s, const nlohmann::json& j, const std::string& where) {
   std::vector<Eigen::VectorXd> out;
-  const nlohmann::json& arr = j.is_object() && j.contains("poses") ? j.at("poses") : j;
-  if (!arr.is_array()) input_error(where + ": expected an array of poses (or an object with \"poses\")");
-  for (size_t t = 0; t < arr.size(); ++t) out.push_back(body::pose_from_json(s, arr[t], where + ": frame " + std::to_string(t)));
+  const nlohmann::json& arr = j.is_object() && j.contains("poses")    ? j.at("poses")
+                              : j.is_object() && j.contains("frames") ? j.at("frames")
+                                                                      : j;
+  if (!arr.is_array()) input_error(where + ": expected an array of poses (or an object with \"poses\" or \"frames\")");
+  for (size_t t = 0; t < arr.size(); ++t) {
+    // {dof: value} or {"index": t, "pose": {dof: value}} (ground_truth/joint_angles.json)
+    const nlohmann::json& pj = arr[t].is_object() && arr[t].contains("pose") ? arr[t].at("pose") : arr[t];
+    out.push_back(body::pose_from_json(s, pj, where + ": frame " + std::to_string(t)));
+  }
   return out;
 }
 
