@@ -203,6 +203,104 @@ BallClass HullField::classify(const Eigen::Vector3d& Y, double r, double margin)
   return unknown ? BallClass::kUnknown : BallClass::kOutside;
 }
 
+void HullField::values(const Eigen::Vector3d* Y, std::size_t n, float* out) const {
+  std::vector<double> best(n, clip_), v(n);
+  std::vector<Eigen::Vector3d> X(n);
+  std::vector<std::uint32_t> active;
+  active.reserve(n);
+  for (size_t p = 0; p < prep_.size(); ++p) {
+    const Prepared& pr = prep_[p];
+    active.clear();
+    for (size_t i = 0; i < n; ++i) {
+      X[i] = pr.piece_from_out.topLeftCorner<3, 3>() * Y[i] + pr.piece_from_out.topRightCorner<3, 1>();
+      v[i] = pr.has_box ? box_sdf(pr.lo, pr.hi, X[i]) : -std::numeric_limits<double>::infinity();
+      if (v[i] < best[i]) active.push_back(static_cast<std::uint32_t>(i));
+    }
+    const int nv = static_cast<int>(pr.views.size());
+    for (int k = 0; k < nv && !active.empty(); ++k) {
+      const double inv_f = 1.0 / pr.views[static_cast<size_t>(k)].f_eff;
+      size_t keep = 0;
+      for (const std::uint32_t i : active) {
+        double z = 0;
+        const double m = view_px(static_cast<int>(p), k, X[i], &z) * std::max(z, kNear) * inv_f;
+        if (m > v[i]) v[i] = m;
+        if (v[i] < best[i]) active[keep++] = i;  // still below the running minimum: keep going
+      }
+      active.resize(keep);
+    }
+    for (size_t i = 0; i < n; ++i) best[i] = std::min(best[i], v[i]);
+  }
+  const bool extra = extra_box_.valid();
+  for (size_t i = 0; i < n; ++i) {
+    double b = best[i];
+    if (extra) b = std::max(b, box_sdf(extra_box_.lo.cast<double>(), extra_box_.hi.cast<double>(), Y[i]));
+    out[i] = static_cast<float>(std::clamp(b, -clip_, clip_));
+  }
+}
+
+void HullField::classify(const Eigen::Vector3d* Y, std::size_t n, double r, double margin, BallClass* out) const {
+  // Per cell: decided (inside for some piece, or outside for all) or still unknown.
+  std::vector<std::uint8_t> inside(n, 0), unknown(n, 0), extra_inside(n, 1);
+  std::vector<Eigen::Vector3d> X(n);
+  std::vector<std::uint8_t> all_in(n);
+  std::vector<std::uint32_t> active;
+  active.reserve(n);
+  std::vector<std::uint8_t> skip(n, 0);
+  if (extra_box_.valid())
+    for (size_t i = 0; i < n; ++i) {
+      const double e = box_sdf(extra_box_.lo.cast<double>(), extra_box_.hi.cast<double>(), Y[i]);
+      if (e > r) skip[i] = 1;  // outside the output clip: outside
+      extra_inside[i] = e < -r;
+    }
+  for (size_t p = 0; p < prep_.size(); ++p) {
+    const Prepared& pr = prep_[p];
+    const double rp = r * pr.scale;
+    active.clear();
+    for (size_t i = 0; i < n; ++i) {
+      if (skip[i] || inside[i]) continue;
+      X[i] = pr.piece_from_out.topLeftCorner<3, 3>() * Y[i] + pr.piece_from_out.topRightCorner<3, 1>();
+      all_in[i] = 1;
+      if (pr.has_box) {
+        const double b = box_sdf(pr.lo, pr.hi, X[i]);
+        if (b > rp) continue;  // outside this piece
+        if (b >= -rp) all_in[i] = 0;
+      }
+      active.push_back(static_cast<std::uint32_t>(i));
+    }
+    const int nv = static_cast<int>(pr.views.size());
+    for (int k = 0; k < nv && !active.empty(); ++k) {
+      const PreparedView& pv = pr.views[static_cast<size_t>(k)];
+      size_t keep = 0;
+      for (const std::uint32_t i : active) {
+        const Eigen::Vector3d c = pv.P.leftCols<3>() * X[i] + pv.P.col(3);
+        const double z = c.z();
+        if (z + rp <= kNear) continue;  // wholly behind the camera: outside this piece
+        if (z - rp <= kNear) {
+          all_in[i] = 0;
+          active[keep++] = i;
+          continue;
+        }
+        const double nrm = std::hypot(c.x(), c.y()) / z;
+        const double r_px = margin * pv.gain * pv.f_max * rp * (1.0 + nrm) / (z - rp) + 0.5;
+        const double px = view_px(static_cast<int>(p), k, X[i]);
+        if (px > r_px) continue;  // outside this piece
+        if (px >= -r_px) all_in[i] = 0;
+        active[keep++] = i;
+      }
+      active.resize(keep);
+    }
+    for (const std::uint32_t i : active) {  // survived every view of this piece
+      if (all_in[i]) inside[i] = 1;
+      else unknown[i] = 1;
+    }
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (skip[i]) out[i] = BallClass::kOutside;
+    else if (inside[i]) out[i] = extra_inside[i] ? BallClass::kInside : BallClass::kUnknown;
+    else out[i] = unknown[i] ? BallClass::kUnknown : BallClass::kOutside;
+  }
+}
+
 geometry::Box3 HullField::output_box() const {
   geometry::Box3 out;
   for (const Piece& pc : pieces_) {

@@ -84,6 +84,11 @@ class HullField {
   /// The same for one piece (X, r in the piece's frame).
   BallClass classify_piece(int p, const Eigen::Vector3d& X, double r, double margin = 1.5) const;
 
+  /// Batch forms (view-major: each silhouette stays in cache over the batch; same results as
+  /// the single-point calls). Y in the output frame.
+  void values(const Eigen::Vector3d* Y, std::size_t n, float* out) const;
+  void classify(const Eigen::Vector3d* Y, std::size_t n, double r, double margin, BallClass* out) const;
+
   /// Output-frame bounding box of the pieces' boxes (invalid if some box is invalid).
   geometry::Box3 output_box() const;
 

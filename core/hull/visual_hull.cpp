@@ -58,13 +58,15 @@ std::vector<float> evaluate_points(const HullField& field, const geometry::GridS
   const std::int64_t nxy = static_cast<std::int64_t>(spec.nx) * spec.ny;
   parallel_for(0, n, [&](size_t c) {
     ctx.check_stop();
-    const size_t end = std::min(ids.size(), (c + 1) * chunk);
-    for (size_t q = c * chunk; q < end; ++q) {
+    const size_t begin = c * chunk, end = std::min(ids.size(), (c + 1) * chunk);
+    std::vector<Eigen::Vector3d> pts(end - begin);
+    for (size_t q = begin; q < end; ++q) {
       const std::int64_t id = ids[q];
       const double k = static_cast<double>(id / nxy), j = static_cast<double>((id % nxy) / spec.nx),
                    i = static_cast<double>(id % spec.nx);
-      out[q] = field.value(point_d(spec, i, j, k));
+      pts[q - begin] = point_d(spec, i, j, k);
     }
+    field.values(pts.data(), pts.size(), out.data() + begin);
   });
   return out;
 }
@@ -127,11 +129,15 @@ CellClassification classify_cells(const HullField& field, const geometry::GridSp
     std::vector<std::vector<std::array<int, 4>>> inside(nch);
     parallel_for(0, nch, [&](size_t c) {
       ctx.check_stop();
-      const size_t end = std::min(cur.size(), (c + 1) * chunk);
-      for (size_t q = c * chunk; q < end; ++q) {
+      const size_t begin = c * chunk, end = std::min(cur.size(), (c + 1) * chunk);
+      std::vector<Eigen::Vector3d> centres(end - begin);
+      std::vector<BallClass> classes(end - begin);
+      for (size_t q = begin; q < end; ++q)
+        centres[q - begin] = point_d(spec, cur[q].i + 0.5 * size, cur[q].j + 0.5 * size, cur[q].k + 0.5 * size);
+      field.classify(centres.data(), centres.size(), r, margin, classes.data());
+      for (size_t q = begin; q < end; ++q) {
         const Cell& cell = cur[q];
-        const Eigen::Vector3d centre = point_d(spec, cell.i + 0.5 * size, cell.j + 0.5 * size, cell.k + 0.5 * size);
-        const BallClass cls = field.classify(centre, r, margin);
+        const BallClass cls = classes[q - begin];
         if (cls == BallClass::kOutside) continue;
         if (cls == BallClass::kInside) {
           inside[c].push_back({cell.i, cell.j, cell.k, level});

@@ -45,15 +45,27 @@ cv::Mat signed_distance(const cv::Mat& mask) {
 }
 
 Silhouette Silhouette::from_mask(const cv::Mat& mask) {
+  if (mask.empty() || mask.type() != CV_8UC1) input_error("Silhouette::from_mask: mask must be a non-empty 8-bit single-channel image");
+  cv::Mat bin;
+  cv::compare(mask, cv::Scalar(128), bin, cv::CMP_GE);
+  cv::Rect roi = cv::boundingRect(bin);
+  if (roi.area() == 0) roi = cv::Rect(0, 0, std::min(mask.cols, 2), std::min(mask.rows, 2));  // empty: a token crop
+  roi.x -= kCropMarginPx;
+  roi.y -= kCropMarginPx;
+  roi.width += 2 * kCropMarginPx;
+  roi.height += 2 * kCropMarginPx;
+  roi &= cv::Rect(0, 0, mask.cols, mask.rows);
   Silhouette s;
-  auto p = std::make_shared<const cv::Mat>(signed_distance_framed(framed_mask(mask)));
+  auto p = std::make_shared<const cv::Mat>(signed_distance_framed(framed_mask(bin(roi))));
   s.data_ = p->ptr<float>(0);
   s.stride_ = static_cast<std::ptrdiff_t>(p->step1());
   s.pw_ = p->cols;
   s.ph_ = p->rows;
   s.w_ = mask.cols;
   s.h_ = mask.rows;
-  s.sdf_ = (*p)(cv::Rect(1, 1, s.w_, s.h_));
+  s.ox_ = roi.x;
+  s.oy_ = roi.y;
+  s.sdf_ = (*p)(cv::Rect(1, 1, roi.width, roi.height));
   s.padded_ = std::move(p);
   return s;
 }
@@ -93,7 +105,14 @@ Silhouette Silhouette::grown(float px) const {
 cv::Mat Silhouette::mask() const {
   cv::Mat m;
   if (!padded_) return m;
-  cv::compare(sdf_, cv::Scalar(grow_), m, cv::CMP_LT);
+  // Growth can reach beyond the stored crop: evaluate the field's pixel centres there too.
+  m = cv::Mat::zeros(h_, w_, CV_8UC1);
+  const int reach = static_cast<int>(std::ceil(std::max(0.f, grow_))) + 1;
+  const cv::Rect r = cv::Rect(ox_ - reach, oy_ - reach, sdf_.cols + 2 * reach, sdf_.rows + 2 * reach) & cv::Rect(0, 0, w_, h_);
+  for (int y = r.y; y < r.y + r.height; ++y) {
+    std::uint8_t* row = m.ptr<std::uint8_t>(y);
+    for (int x = r.x; x < r.x + r.width; ++x) row[x] = sample(x, y) < 0.f ? 255 : 0;
+  }
   return m;
 }
 

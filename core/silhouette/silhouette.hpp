@@ -34,8 +34,11 @@ class Silhouette {
   int height() const { return h_; }
   bool empty() const { return !padded_; }
   float grow_px() const { return grow_; }
-  /// The field without growth.
+  /// The stored part of the field without growth (the whole image for from_sdf; for from_mask
+  /// the silhouette's bounding box grown by kCropMarginPx, within the image) and where it sits.
   const cv::Mat& sdf() const { return sdf_; }
+  cv::Rect crop() const { return {ox_, oy_, sdf_.cols, sdf_.rows}; }
+  static constexpr int kCropMarginPx = 48;
   /// The (grown) silhouette as a mask: 255 where the grown field is negative at a pixel centre.
   cv::Mat mask() const;
   /// Area in pixels of the (grown) silhouette.
@@ -50,8 +53,12 @@ class Silhouette {
   float sample(double u, double v) const {
     // The field is stored with a one-pixel frame of "outside" around the image (pixel centres
     // at -1 and w, h), so the value crosses zero at the image edge when the subject touches it.
-    const double pu = std::clamp(u + 1.0, 0.0, static_cast<double>(pw_ - 1));
-    const double pv = std::clamp(v + 1.0, 0.0, static_cast<double>(ph_ - 1));
+    // Only a crop around the silhouette is stored (it is background beyond, as the image's
+    // surroundings are), which keeps many views' fields in cache; values inside the crop are
+    // those of the whole image.
+    const double cu_ = u - ox_, cv_ = v - oy_;
+    const double pu = std::clamp(cu_ + 1.0, 0.0, static_cast<double>(pw_ - 1));
+    const double pv = std::clamp(cv_ + 1.0, 0.0, static_cast<double>(ph_ - 1));
     const int x0 = std::min(static_cast<int>(pu), pw_ - 2);
     const int y0 = std::min(static_cast<int>(pv), ph_ - 2);
     const float fx = static_cast<float>(pu - x0), fy = static_cast<float>(pv - y0);
@@ -60,8 +67,8 @@ class Silhouette {
     const float top = r0[x0] + fx * (r0[x0 + 1] - r0[x0]);
     const float bot = r1[x0] + fx * (r1[x0 + 1] - r1[x0]);
     float value = top + fy * (bot - top) - grow_;
-    const double ex = std::max({-1.0 - u, u - w_, 0.0});
-    const double ey = std::max({-1.0 - v, v - h_, 0.0});
+    const double ex = std::max({-1.0 - cu_, cu_ - (pw_ - 2), 0.0});
+    const double ey = std::max({-1.0 - cv_, cv_ - (ph_ - 2), 0.0});
     if (ex > 0 || ey > 0) value = std::max(value, static_cast<float>(std::hypot(ex, ey)));
     return value;
   }
@@ -73,6 +80,7 @@ class Silhouette {
   const float* data_ = nullptr;
   std::ptrdiff_t stride_ = 0;  // floats per row
   int w_ = 0, h_ = 0, pw_ = 0, ph_ = 0;
+  int ox_ = 0, oy_ = 0;  // crop origin in the image
   float grow_ = 0.f;
 };
 

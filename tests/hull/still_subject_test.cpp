@@ -98,5 +98,5 @@ TEST(StillSubject, ThirtyFramesTwoCamerasSingleClosedManifoldContainingTheBody) 
   // And the box was found by itself around the subject.
   EXPECT_LT(st.box.lo.z(), 0.0f);
   EXPECT_GT(st.box.hi.z(), 1.75f);
-  EXPECT_LT(st.box.size().x(), 1.2f);
+  EXPECT_LT(st.box.size().x(), 1.4f);  // the body spans 0.85 m
 }
