@@ -59,6 +59,7 @@ void setup_imgui() {
   st.WindowRounding = 0;
   st.FrameRounding = 2;
   st.WindowPadding = ImVec2(6, 6);
+  st.Colors[ImGuiCol_WindowBg].w = 1.f;  // opaque panels: cheaper for a software rasteriser
 }
 
 cv::Mat read_back(int w, int h) {

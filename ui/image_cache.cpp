@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <vector>
 
+#include <opencv2/imgproc.hpp>
+
 namespace tt::ui {
 
 ImageCache::ImageCache(size_t capacity) : capacity_(capacity) {
@@ -76,7 +78,12 @@ void ImageCache::run(std::stop_token st) {
     Decoded d{key, {}, {}, gen};
     try {
       const auto [c, t, kind] = key;
-      d.pixels = kind == static_cast<int>(ImageKind::kMask) ? cap->load_mask(c, t) : cap->load_image(c, t);
+      if (kind == static_cast<int>(ImageKind::kMask)) {
+        d.pixels = cap->load_mask(c, t);
+      } else {
+        // BGRA is the software rasteriser's own layout: the upload on the UI thread is a copy.
+        cv::cvtColor(cap->load_image(c, t), d.pixels, cv::COLOR_BGR2BGRA);
+      }
     } catch (const std::exception& e) {
       d.error = e.what();
     }

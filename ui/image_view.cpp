@@ -44,7 +44,7 @@ void Studio::render_model_silhouette(ImageViewState& v) {
 void Studio::composite(ImageViewState& v, unsigned image_tex, unsigned mask_tex) {
   const auto& cam = cap_->cameras[static_cast<size_t>(v.camera)];
   const bool has_model = !v.model_mask.empty();
-  const std::string key = std::to_string(image_tex) + "/" + std::to_string(mask_tex) + "/" + v.silhouette_key + "/" +
+  const std::string key = std::to_string(frame_) + "/" + std::to_string(image_tex) + "/" + std::to_string(mask_tex) + "/" + v.silhouette_key + "/" +
                           std::to_string(has_model) + std::to_string(v.overlay.both) + std::to_string(v.overlay.missing) +
                           std::to_string(v.overlay.excess) + std::to_string(v.overlay.alpha);
   if (key == v.composite_key && v.composite_fb) return;
@@ -89,8 +89,12 @@ void Studio::draw_image_view(ImageViewState& v, float w, float h) {
   v.shown = img && (!has_masks || mask);
   render_model_silhouette(v);
   // XOR of the input and model silhouettes over the image (Eq. 4's per-image term), and Jaccard.
-  v.xor_pct = v.jaccard = -1;
-  if (mask && !mask->pixels.empty() && !v.model_mask.empty() && mask->pixels.size() == v.model_mask.size()) {
+  const std::string xor_key = v.silhouette_key + "/" + std::to_string(frame_) + "/" + std::to_string(mask ? mask->texture.id() : 0);
+  if (xor_key != v.xor_key) {
+    v.xor_key = xor_key;
+    v.xor_pct = v.jaccard = -1;
+  }
+  if (v.xor_pct < 0 && mask && !mask->pixels.empty() && !v.model_mask.empty() && mask->pixels.size() == v.model_mask.size()) {
     cv::Mat in_bin = mask->pixels >= 128, x;
     cv::bitwise_xor(in_bin, v.model_mask, x);
     v.xor_pct = 100.0 * cv::countNonZero(x) / static_cast<double>(x.total());

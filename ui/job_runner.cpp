@@ -2,7 +2,34 @@
 
 #include <condition_variable>
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <tbb/task_scheduler_observer.h>
+
 namespace tt::ui {
+
+namespace {
+
+// Jobs run below the UI's priority (nice 10): on a machine of two cores the stage's thread and
+// the shared pool's workers yield to the UI thread, which keeps drawing while a stage computes.
+void lower_this_thread() { setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 10); }
+
+class LowPriorityWorkers final : public tbb::task_scheduler_observer {
+ public:
+  LowPriorityWorkers() { observe(true); }
+  void on_scheduler_entry(bool is_worker) override {
+    if (is_worker) lower_this_thread();
+  }
+};
+
+}  // namespace
+
+JobRunner::JobRunner() {
+  static LowPriorityWorkers workers;
+  (void)workers;
+}
 
 const char* job_state_name(JobState s) {
   switch (s) {
@@ -35,6 +62,7 @@ bool JobRunner::start(const std::string& name, JobFn fn) {
   cancel_pending_ = false;
   lock.unlock();
   worker_ = std::jthread([this, fn = std::move(fn)](std::stop_token st) {
+    lower_this_thread();
     JobContext ctx;
     ctx.stop = st;
     ctx.on_progress = [this](const ProgressInfo& p) {

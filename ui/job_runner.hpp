@@ -37,7 +37,7 @@ using JobFn = std::function<void(const JobContext&)>;
 /// One job at a time (the studio's steps depend on each other's outputs).
 class JobRunner {
  public:
-  JobRunner() = default;
+  JobRunner();
   ~JobRunner();  // requests stop and joins
   JobRunner(const JobRunner&) = delete;
   JobRunner& operator=(const JobRunner&) = delete;

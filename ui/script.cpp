@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <sys/syscall.h>
+#include <unistd.h>
+#include <fstream>
 #include <iomanip>
 #include <map>
 #include <ostream>
@@ -23,7 +27,7 @@ const std::map<std::string, std::pair<int, int>>& arity() {
       {"open", {1, 1}},          {"frame", {1, 1}},        {"play", {0, 0}},
       {"pause", {0, 0}},         {"key", {1, 1}},          {"select_joint", {1, 1}},
       {"drag_joint_image", {3, 3}}, {"drag_joint_3d", {2, 2}}, {"undo", {0, 0}},
-      {"redo", {0, 0}},          {"shading", {1, 1}},      {"start_job", {1, 1}},
+      {"redo", {0, 0}},          {"shading", {1, 1}},      {"move_mode", {1, 1}},      {"start_job", {1, 1}},
       {"wait_ms", {1, 1}},       {"wait_frames", {1, 1}},  {"wait_job", {0, 1}},
       {"cancel_job", {0, 0}},    {"assert_job_stopped_within_ms", {1, 1}},
       {"assert_job_state", {1, 1}}, {"screenshot", {1, 1}}, {"print_joint", {1, 1}},
@@ -49,6 +53,41 @@ double number(const ScriptCommand& c, size_t i, const std::string& where) {
   } catch (const std::exception&) {
     input_error(where + ":" + std::to_string(c.line) + ": " + c.name + ": expected a number, got '" + c.args.at(i) + "'");
   }
+}
+
+// CPU seconds of the threads that draw the studio: this (UI) thread and the software
+// rasteriser's threads (Mesa names them "llvmpipe-N"); jobs' threads are not counted.
+double drawing_cpu_s() {
+  double total = 0;
+  const long hz = sysconf(_SC_CLK_TCK);
+  const pid_t self = static_cast<pid_t>(syscall(SYS_gettid));
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/proc/self/task", ec)) {
+    std::ifstream f(e.path() / "stat");
+    std::string line;
+    std::getline(f, line);
+    const auto open = line.find('('), close = line.rfind(')');
+    if (open == std::string::npos || close == std::string::npos) continue;
+    const std::string comm = line.substr(open + 1, close - open - 1);
+    const bool ui = std::stol(e.path().filename().string()) == self;
+    if (!ui && comm.rfind("llvmpipe", 0) != 0) continue;
+    std::istringstream rest(line.substr(close + 2));
+    std::string field;
+    double utime = 0, stime = 0;
+    for (int i = 3; i <= 15 && rest >> field; ++i) {
+      if (i == 14) utime = std::stod(field);
+      if (i == 15) stime = std::stod(field);
+    }
+    total += (utime + stime) / static_cast<double>(hz);
+  }
+  return total;
+}
+
+std::string load_average() {
+  std::ifstream f("/proc/loadavg");
+  std::string one;
+  f >> one;
+  return one.empty() ? "?" : one;
 }
 
 constexpr int kDragSteps = 8;
@@ -223,11 +262,22 @@ bool ScriptRunner::before_frame() {
       next();
       continue;
     }
+    if (n == "move_mode") {
+      if (c.args[0] == "ik") studio_.set_move_mode(MoveMode::kIk);
+      else if (c.args[0] == "lengths") studio_.set_move_mode(MoveMode::kOffset);
+      else {
+        fail("move_mode: expected ik or lengths");
+        return false;
+      }
+      next();
+      continue;
+    }
     if (n == "start_job") {
       if (!studio_.start_job(c.args[0])) {
         fail(studio_.messages().empty() ? "cannot start" : studio_.messages().back());
         return false;
       }
+      out_ << "job " << c.args[0] << " started" << std::endl;
       next();
       return true;
     }
@@ -323,12 +373,16 @@ bool ScriptRunner::before_frame() {
       out_ << std::fixed << std::setprecision(1) << "frame times at " << w << "x" << h << ": " << ms.size()
            << " frames, median " << percentile(ms, 50) << " ms, p95 " << percentile(ms, 95) << " ms, max "
            << (ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end())) << " ms ("
-           << host_.context().description() << ")" << std::endl;
+           << host_.context().description() << "; load average " << load_average() << ")" << std::endl;
+      if (!ms.empty())
+        out_ << "drawing CPU per frame: " << 1000 * (drawing_cpu_s() - cpu_from_) / static_cast<double>(ms.size())
+             << " ms (UI thread + rasteriser threads)" << std::endl;
       next();
       continue;
     }
     if (n == "reset_frame_times") {
       frame_times_from_ = studio_.frame_times().size();
+      cpu_from_ = drawing_cpu_s();
       next();
       continue;
     }

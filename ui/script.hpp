@@ -11,6 +11,7 @@
 //                                  screen pixels with mouse events on its drawn position
 //   drag_joint_3d DX DY            the same in the 3D viewport
 //   undo | redo                    skeleton edit history
+//   move_mode ik|lengths           drags keep bone lengths (IK, default) or change them
 //   shading shaded|textured|weights|distance
 //   start_job STEP                 start a step (see studio_steps())
 //   wait_ms N | wait_frames N      keep drawing
@@ -79,6 +80,7 @@ class ScriptRunner {
   std::string capture_path_;
   cv::Mat capture_;
   size_t frame_times_from_ = 0;
+  double cpu_from_ = 0;
   std::string error_;
 };
 

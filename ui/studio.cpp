@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 
 #include <glad/gl.h>
 #include <GLFW/glfw3.h>
@@ -11,6 +12,7 @@
 #include <tt_shaders/shaders.hpp>
 
 #include "core/body/default_skeleton.hpp"
+#include "core/body/skeleton_fit.hpp"
 #include "core/geometry/ply_io.hpp"
 #include "core/render/shader_program.hpp"
 #include "core/util/error.hpp"
@@ -26,8 +28,13 @@ const std::array<float, 3> kColorExcess{0.25f, 0.55f, 1.00f};   // model only: e
 const std::array<float, 3> kColorMaskOnly{0.95f, 0.80f, 0.20f}; // input mask while no model exists
 
 Studio::Studio(Host& host) : host_(host) {
+  const char* prof = std::getenv("TT_STUDIO_PROFILE");
+  profile_ = prof && *prof && std::string(prof) != "0";
   host_.context().make_current();
   renderer_ = std::make_unique<render::CameraRenderer>();
+  editor_.set_ik([](const body::Skeleton& s, const Eigen::VectorXd& pose, int bone, const Eigen::Vector3d& target) {
+    return body::ik_move_joint(s, pose, bone, target);
+  });
   overlay_program_ = render::compile_program(shaders::ui_overlay_vs, shaders::ui_overlay_fs, "ui_overlay");
   glGenVertexArrays(1, &empty_vao_);
   std::snprintf(export_path_, sizeof export_path_, "%s", "");
@@ -90,6 +97,7 @@ std::shared_ptr<const DisplayModel> load_display_model(const pipeline::Project& 
     m->skinned = std::make_shared<const body::SkinnedModel>(std::move(f->model));
     m->poses = std::move(f->poses);
     m->source = "final";
+    m->dir = p.path("final");
   } else {
     for (int k = 99; k >= 0 && !m->skinned; --k) {
       const fs::path d = p.iteration_dir(k);
@@ -97,6 +105,7 @@ std::shared_ptr<const DisplayModel> load_display_model(const pipeline::Project& 
       m->skinned = std::make_shared<const body::SkinnedModel>(pipeline::load_skinned_model(d));
       if (fs::exists(d / "poses.json")) m->poses = pipeline::load_poses(d / "poses.json", m->skinned->skeleton);
       m->source = d.filename().string();
+      m->dir = d;
     }
   }
   if (!m->skinned) {
@@ -213,6 +222,17 @@ void Studio::reload_outputs() {
 void Studio::take_snapshots() {
   if (job_out_) {
     if (auto p = job_out_->poses.take_if_newer(poses_seen_)) live_poses_ = p;
+    if (auto m = job_out_->model.take_if_newer(model_seen_)) {
+      auto d = std::make_shared<DisplayModel>();
+      d->skinned = m;
+      d->source = "job " + jobs_.status().name;
+      model_ = d;
+      live_poses_.reset();
+    }
+    if (auto s = job_out_->skeleton.take_if_newer(skeleton_seen_)) {
+      editor_.replace(*s, s->source);
+      ++committed_edits_;
+    }
   }
   const JobStatus st = jobs_.status();
   if (st.state != last_job_state_) {
@@ -244,7 +264,12 @@ bool Studio::start_job(const std::string& name) {
   in.capture = cap_;
   in.project = *project_;
   in.skeleton = editor_.snapshot();
-  if (model_) in.model = model_->skinned;
+  if (model_) {
+    in.model = model_->skinned;
+    in.poses = live_poses_ ? *live_poses_ : model_->poses;
+    in.model_dir = model_->dir;
+  }
+  in.texture_size = export_texture_size_;
   auto out = std::make_shared<JobOutputs>();
   auto run = step->run;
   const bool ok = jobs_.start(name, [run, in, out](const JobContext& ctx) { run(ctx, in, *out); });
@@ -253,7 +278,7 @@ bool Studio::start_job(const std::string& name) {
     return false;
   }
   job_out_ = out;
-  poses_seen_ = 0;
+  poses_seen_ = model_seen_ = skeleton_seen_ = 0;
   last_job_state_ = JobState::kRunning;
   return true;
 }
@@ -317,7 +342,9 @@ bool Studio::frame(cv::Mat* capture_out) {
   host_.begin_frame();
   take_snapshots();
   for (const auto& p : host_.take_dropped_paths()) open(p);
+  const auto t_begin = Clock::now();
   cache_.pump(4);
+  const auto t_pump = Clock::now();
   const ImGuiIO& io = ImGui::GetIO();
   if (playing_ && frame_count() > 1) {
     play_accum_ += io.DeltaTime;
@@ -346,12 +373,29 @@ bool Studio::frame(cv::Mat* capture_out) {
     message(std::string("posing the model failed: ") + e.what());
     model_.reset();
   }
+  const auto t_pose = Clock::now();
   draw_menu();
   draw_layout();
   if (auto chosen = browser_.draw(recent_)) open(*chosen);
   draw_export_dialog();
+  const auto t_draw = Clock::now();
   host_.end_frame(capture_out);
-  frame_times_.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+  const auto t_end = Clock::now();
+  frame_times_.push_back(std::chrono::duration<double>(t_end - t0).count());
+  if (profile_) {
+    const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+    profile_sums_[0] += ms(t0, t_begin);
+    profile_sums_[1] += ms(t_begin, t_pump);
+    profile_sums_[2] += ms(t_pump, t_pose);
+    profile_sums_[3] += ms(t_pose, t_draw);
+    profile_sums_[4] += ms(t_draw, t_end);
+    if (++profile_frames_ % 30 == 0) {
+      std::fprintf(stderr, "studio profile (ms/frame over 30): begin %.1f upload %.1f pose %.1f views %.1f render %.1f\n",
+                   profile_sums_[0] / 30, profile_sums_[1] / 30, profile_sums_[2] / 30, profile_sums_[3] / 30,
+                   profile_sums_[4] / 30);
+      profile_sums_.fill(0);
+    }
+  }
   return host_.open();
 }
 

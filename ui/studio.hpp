@@ -37,7 +37,8 @@ struct DisplayModel {
   std::shared_ptr<const body::SkinnedModel> skinned;
   std::vector<Eigen::VectorXd> poses;  // tracked θ_t (may be empty)
   geometry::Mesh rigid;                // when skinned is null
-  std::string source;                  // "final", "iter_02", "initial_hull"
+  std::string source;                  // "final", "iter_02", "initial_hull", "job"
+  std::filesystem::path dir;           // the folder it was read from (empty for a job's snapshot)
   cv::Mat texture;                     // BGR atlas when the model has one
 };
 
@@ -81,6 +82,7 @@ class Studio {
   bool start_job(const std::string& name);
   const std::vector<std::string>& messages() const { return messages_; }
   void set_shading(Shading s) { shading_ = s; }
+  void set_move_mode(MoveMode m) { move_mode_ = m; }
 
   /// Screen position (pixels, top-left origin) of a joint in a camera's image view or in the 3D
   /// viewport (camera "3d"), as drawn in the last frame; nullopt when not visible.
@@ -99,7 +101,7 @@ class Studio {
     OverlayToggles overlay;
     std::unique_ptr<render::Framebuffer> model_fb, composite_fb;
     cv::Mat model_mask;
-    std::string composite_key, silhouette_key;
+    std::string composite_key, silhouette_key, xor_key;
     double xor_pct = -1, jaccard = -1;
     bool shown = false;
   };
@@ -153,12 +155,12 @@ class Studio {
   double play_accum_ = 0;
   int selected_bone_ = -1;
   bool show_placed_skeleton_ = true, show_tracked_skeleton_ = true;
-  MoveMode move_mode_ = MoveMode::kOffset;
+  MoveMode move_mode_ = MoveMode::kIk;
   float scale_factor_ = 1.05f;
   // jobs
   JobRunner jobs_;
   std::shared_ptr<JobOutputs> job_out_;
-  unsigned long poses_seen_ = 0;
+  unsigned long poses_seen_ = 0, model_seen_ = 0, skeleton_seen_ = 0;
   std::shared_ptr<const std::vector<Eigen::VectorXd>> live_poses_;
   std::map<std::string, unsigned long> step_skeleton_version_;  // committed edits when each step last ran
   unsigned long committed_edits_ = 0;
@@ -196,6 +198,9 @@ class Studio {
   char export_path_[512] = {};
   std::vector<std::string> messages_;
   std::vector<double> frame_times_;
+  bool profile_ = false;  // $TT_STUDIO_PROFILE: print where frame time goes
+  std::array<double, 5> profile_sums_{};
+  long profile_frames_ = 0;
 };
 
 }  // namespace tt::ui

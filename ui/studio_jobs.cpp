@@ -1,5 +1,11 @@
 #include "ui/studio_jobs.hpp"
 
+#include "core/body/default_skeleton.hpp"
+#include "core/body/skeleton_fit.hpp"
+#include "core/geometry/ply_io.hpp"
+#include "core/pipeline/reconstruct.hpp"
+#include "core/pipeline/stages.hpp"
+#include "core/track/tracker.hpp"
 #include "core/util/error.hpp"
 
 namespace tt::ui {
@@ -31,17 +37,73 @@ void check_capture(const JobContext& ctx, const JobInputs& in, JobOutputs&) {
   }
 }
 
+// The automatic guess (body room): the default skeleton fitted to the initial hull.
+void fit_step(const JobContext& ctx, const JobInputs& in, JobOutputs& out) {
+  const auto hull_file = in.project.path("initial_hull.ply");
+  if (!std::filesystem::exists(hull_file)) input_error(hull_file.string() + ": missing (run the initial hull first)");
+  ctx.report(0.05, "fit", "reading the initial hull");
+  const geometry::Mesh hull = geometry::read_ply(hull_file);
+  const body::FitResult r = body::fit_skeleton(body::default_skeleton(), hull, body::FitOptions{}, &ctx);
+  out.skeleton.publish(std::make_shared<const pipeline::PlacedSkeleton>(pipeline::PlacedSkeleton{r.skeleton, r.theta, "auto"}));
+  ctx.report(1.0, "fit", "mean joint error " + std::to_string(r.mean_error_m * 1000) + " mm");
+}
+
+// Tracking (track room) of the current skinned model; the poses replace the model's poses.json.
+void track_step(const JobContext& ctx, const JobInputs& in, JobOutputs& out) {
+  if (!in.capture) input_error("no capture is open");
+  if (!in.model) input_error("no skinned model to track (run skin or the full loop first)");
+  const track::TrackInput input = track::make_track_input(*in.capture);
+  std::vector<Eigen::VectorXd> init;
+  if (in.poses.size() == in.capture->frames.size()) init = in.poses;
+  else if (in.skeleton && in.skeleton->pose.size() == in.model->skeleton.dof_count()) init = {in.skeleton->pose};
+  else init = {in.model->skeleton.zero_pose()};
+  track::TrackOptions opt;
+  opt.optimizer = track::parse_optimizer(in.project.settings.optimizer);
+  const track::TrackResult r = track::track(*in.model, input, init, opt, ctx);
+  out.poses.publish(std::make_shared<const std::vector<Eigen::VectorXd>>(r.poses));
+  if (!in.model_dir.empty()) {
+    pipeline::save_poses(in.model_dir / "poses.json", in.model->skeleton, r.poses);
+    out.project_changed = true;
+  }
+}
+
+// The whole method (lead's pipeline), with the placed skeleton; snapshots update the views.
+void loop_step(const JobContext& ctx, const JobInputs& in, JobOutputs& out) {
+  pipeline::ReconstructOptions opt;
+  opt.settings = in.project.settings;
+  const auto skel = in.project.path("skeleton.json");
+  if (std::filesystem::exists(skel)) opt.skeleton_file = skel;
+  out.project_changed = true;  // finished steps are saved even when cancelled
+  pipeline::reconstruct(in.project, opt, ctx, [&out](const pipeline::PipelineSnapshot& s) {
+    if (s.model) out.model.publish(s.model);
+    if (s.poses) out.poses.publish(s.poses);
+  });
+}
+
+// Texture and glTF export of the current model and poses.
+void export_step(const JobContext& ctx, const JobInputs& in, JobOutputs& out) {
+  if (!in.capture || !in.model) input_error("no skinned model to export");
+  std::vector<Eigen::VectorXd> poses = in.poses;
+  if (poses.empty()) poses.push_back(in.skeleton && in.skeleton->pose.size() == in.model->skeleton.dof_count()
+                                         ? in.skeleton->pose
+                                         : in.model->skeleton.zero_pose());
+  pipeline::texture_and_export(in.project, *in.capture, *in.model, poses, in.texture_size, ctx);
+  out.project_changed = true;
+}
+
 std::vector<StepDef> make_steps() {
   std::vector<StepDef> s;
   s.push_back({"check", "Check capture images", "", check_capture, false});
-  const char* pending = "not available in this build yet (core stage pending)";
-  for (auto [name, label, skel] :
-       {std::tuple{"segment", "Segment silhouettes", false}, std::tuple{"hull", "Initial hull", false},
-        std::tuple{"fit", "Fit skeleton (automatic guess)", false}, std::tuple{"skin", "Skin", true},
-        std::tuple{"track", "Track", true}, std::tuple{"refine", "Refine", true},
-        std::tuple{"loop", "Full loop", true}, std::tuple{"texture", "Texture", true},
-        std::tuple{"export", "Export", true}})
-    s.push_back({name, label, pending, nullptr, skel});
+  const char* pending = "not available alone yet (the pipeline's per-step API is pending; run the full loop)";
+  s.push_back({"segment", "Segment silhouettes", pending, nullptr, false});
+  s.push_back({"hull", "Initial hull", pending, nullptr, false});
+  s.push_back({"fit", "Fit skeleton to the initial hull (automatic guess)", "", fit_step, false});
+  s.push_back({"skin", "Skin", pending, nullptr, true});
+  s.push_back({"track", "Track the current model (Eq. 3)", "", track_step, true});
+  s.push_back({"refine", "Refine", pending, nullptr, true});
+  s.push_back({"loop", "Full loop: hull, fit, skin, track and refine, texture, export, report", "", loop_step, true});
+  s.push_back({"texture", "Texture", pending, nullptr, true});
+  s.push_back({"export", "Texture and export model.glb", "", export_step, true});
   return s;
 }
 

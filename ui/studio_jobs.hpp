@@ -3,6 +3,7 @@
 // calls a core function with copies of the studio's inputs; hooking a new core stage is one
 // entry in studio_jobs.cpp. Steps publish intermediate results as immutable snapshots.
 #include <atomic>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <string>
@@ -23,11 +24,16 @@ struct JobInputs {
   pipeline::Project project;
   std::shared_ptr<const pipeline::PlacedSkeleton> skeleton;
   std::shared_ptr<const body::SkinnedModel> model;  // the current skinned model, if any
+  std::vector<Eigen::VectorXd> poses;                // its tracked poses (may be empty)
+  std::filesystem::path model_dir;                   // where the model lives (final/, iter_NN/)
+  int texture_size = 1024;                           // export options
 };
 
 /// What a running step hands back to the UI.
 struct JobOutputs {
   Latest<std::vector<Eigen::VectorXd>> poses;  // θ_t while tracking improves them
+  Latest<body::SkinnedModel> model;             // a new skinned model (refinement)
+  Latest<pipeline::PlacedSkeleton> skeleton;    // the automatic guess
   std::atomic<bool> project_changed{false};    // files were written: reload at the end
 };
 

@@ -43,7 +43,7 @@ body::SkinnedModel box_figure(const body::Skeleton& s) {
   return m;
 }
 
-DemoPaths make_demo(const fs::path& dir, int frames, int width, int height) {
+DemoPaths make_demo(const fs::path& dir, int frames, int width, int height, const std::string& optimizer) {
   DemoPaths out{dir / "capture", {}};
   fs::create_directories(out.capture);
   const body::Skeleton sk = body::default_skeleton();
@@ -112,7 +112,9 @@ DemoPaths make_demo(const fs::path& dir, int frames, int width, int height) {
     }
   }
   const fs::path pd = pipeline::default_project_dir(out.capture);
-  const pipeline::Project proj = pipeline::create_project(pd, out.capture, pipeline::ProjectSettings{});
+  pipeline::ProjectSettings settings;
+  settings.optimizer = optimizer;
+  const pipeline::Project proj = pipeline::create_project(pd, out.capture, settings);
   out.project = proj.root;
   pipeline::save_skinned_model(proj.path("final"), fig);
   pipeline::save_poses(proj.path("final/poses.json"), sk, tracked);

@@ -4,6 +4,7 @@
 // rendered with the core renderer. The project holds the figure as its final model with poses
 // that differ slightly from the captured ones, so every overlay colour appears.
 #include <filesystem>
+#include <string>
 
 #include "core/body/skinning.hpp"
 
@@ -17,6 +18,9 @@ struct DemoPaths {
 body::SkinnedModel box_figure(const body::Skeleton& s);
 
 /// Writes the capture into `dir`/capture and its project into `dir`/capture.project.
-DemoPaths make_demo(const std::filesystem::path& dir, int frames = 6, int width = 320, int height = 240);
+/// `optimizer`: the project's tracking optimiser ("powell", the paper's, runs for minutes: a
+/// job that is still running when a test cancels it).
+DemoPaths make_demo(const std::filesystem::path& dir, int frames = 6, int width = 320, int height = 240,
+                    const std::string& optimizer = "fast");
 
 }  // namespace tt::test

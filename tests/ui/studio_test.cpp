@@ -1,6 +1,7 @@
 // The studio end to end, headless through EGL in this process (issue 9 acceptance): open the
 // demo project, drag a joint in an image view, run and cancel a job, save a screenshot; the
 // edited skeleton reopens exactly.
+#include <iostream>
 #include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
@@ -46,16 +47,22 @@ class StudioHeadless : public ::testing::Test {
 TEST_F(StudioHeadless, DragJobCancelScreenshotAndExactReopen) {
   const fs::path shot = tt::test::output_dir() / "ui_studio_headless.png";
   Eigen::Vector3d before, after;
+  std::vector<Eigen::Vector3d> joints_at_close;
+  Eigen::VectorXd pose_at_close;
   {
     auto host = tt::ui::create_headless_host(1280, 800);
     tt::ui::Studio studio(*host);
     const ScriptRun r = run_script(studio, *host,
                              "open " + demo_.capture.string() + "\n"  // a capture: its project is next to it
                              "frame 2\n"
+                             "move_mode lengths\n"
                              "select_joint radius_l\n"
                              "print_joint radius_l\n"
                              "drag_joint_image L 12 -8\n"
                              "print_joint radius_l\n"
+                             "move_mode ik\n"
+                             "select_joint tibia_r\n"
+                             "drag_joint_image R -6 -4\n"
                              "start_job check\n"
                              "wait_job 5000\n"
                              "assert_job_state done\n"
@@ -74,7 +81,14 @@ TEST_F(StudioHeadless, DragJobCancelScreenshotAndExactReopen) {
     ASSERT_TRUE(pl.project(before, a));
     ASSERT_TRUE(pl.project(after, b));
     EXPECT_GT((b - a).norm(), 8.0);  // 14 screen pixels at a view scale near 1
-    EXPECT_EQ(studio.editor().saves(), 1);
+    // The IK drag kept every bone's length (the knee moved by the hip's angles).
+    const auto& ed = studio.editor();
+    const int knee = ed.current().skeleton.bone_index("tibia_r"), hip = ed.current().skeleton.bones[knee].parent;
+    EXPECT_NEAR((ed.joints()[knee] - ed.joints()[hip]).norm(), ed.current().skeleton.bones[knee].rest_offset.col(3).head<3>().norm(), 1e-9);
+    EXPECT_GT(ed.current().pose.norm(), 0.1);  // IK turned angles (the first drag changed only offsets)
+    EXPECT_EQ(ed.saves(), 2);
+    joints_at_close = ed.joints();
+    pose_at_close = ed.current().pose;
   }
   // Saved at once and atomically; a new studio shows exactly the edited joint.
   const auto saved = tt::pipeline::load_placed_skeleton(demo_.project / "skeleton.json");
@@ -82,11 +96,43 @@ TEST_F(StudioHeadless, DragJobCancelScreenshotAndExactReopen) {
   auto host = tt::ui::create_headless_host(640, 480);
   tt::ui::Studio studio(*host);
   ASSERT_TRUE(studio.open(demo_.project));
-  const int b = studio.editor().current().skeleton.bone_index("radius_l");
-  EXPECT_EQ(studio.editor().joints()[b], after);
+  EXPECT_EQ(studio.editor().current().pose, pose_at_close);
+  EXPECT_EQ(studio.editor().joints(), joints_at_close);  // bit for bit
   const cv::Mat img = cv::imread(shot.string());
   ASSERT_EQ(img.cols, 1280);
   ASSERT_EQ(img.rows, 800);
+}
+
+}  // namespace
+
+namespace {
+
+// Tracking runs in the background while the UI keeps drawing at 1280x800 (software GL); the
+// figure is printed (speed targets are checked by reading it, not by a timed assertion). The
+// job stops within 0.5 s of cancel.
+TEST(StudioJobs, TrackWhileDrawingThenCancel) {
+  tt::test::TempDir dir;
+  setenv("XDG_CONFIG_HOME", (dir / "config").c_str(), 1);
+  const auto demo = tt::test::make_demo(dir.path(), 12, 480, 360, "powell");
+  const fs::path shot = tt::test::output_dir() / "ui_studio_tracking.png";
+  auto host = tt::ui::create_headless_host(1280, 800);
+  tt::ui::Studio studio(*host);
+  const ScriptRun r = run_script(studio, *host,
+                                 "open " + demo.project.string() + "\n"
+                                 "start_job track\n"
+                                 "wait_ms 300\n"
+                                 "reset_frame_times\n"
+                                 "play\n"
+                                 "wait_ms 2500\n"
+                                 "print_frame_times\n"
+                                 "assert_job_state running\n"
+                                 "screenshot " + shot.string() + "\n"
+                                 "cancel_job\n"
+                                 "assert_job_stopped_within_ms 500\n"
+                                 "assert_job_state cancelled\n");
+  std::cout << r.out;
+  ASSERT_FALSE(r.failed) << r.error << "\n" << r.out;
+  EXPECT_NE(r.out.find("p95"), std::string::npos);
 }
 
 }  // namespace
