@@ -8,8 +8,9 @@
 //          joint-angle error over all freedoms and frames (targets: wobble < 2°, plaid < 4°),
 //          feet drift (target < 1 cm) and the wall time of the pass (target < 8 s on 2 cores).
 //   TrackFastVsPowell: true pose + 10° noise on arms and back, 4 frames x 2 cameras 800x600,
-//          fast versus Powell (3 iterations over all 4 x 34 parameters) in the same run:
-//          final E_sil (target fast <= Powell) and the speed-up (target >= 20x).
+//          fast versus Powell (up to 10 iterations over all 4 x 34 parameters) in the same run:
+//          final E_sil (target fast <= Powell) and the speed-up (target >= 20x), both for the
+//          whole runs and to the time the fast optimiser first reached Powell's final E_sil.
 // Run: tt_microbench --benchmark_filter=Track
 #include <sys/resource.h>
 
@@ -187,15 +188,25 @@ void BM_TrackFastVsPowell(benchmark::State& state) {
     ThreadLimit two(2);
     track::TrackOptions fo, po;
     po.optimizer = track::Optimizer::kPowell;
-    po.powell.max_iterations = 3;
+    po.powell.max_iterations = 10;
     const track::TrackResult f = track::track(model, c.input, init, fo, JobContext{});
     const track::TrackResult w = track::track(model, c.input, init, po, JobContext{});
-    state.counters["speedup"] = w.seconds / f.seconds;
+    // "Sooner": Powell's wall time against the time the fast optimiser first reached Powell's
+    // final E_sil at full resolution (its whole run when it never did).
+    double reach = f.seconds;
+    for (const auto& c : f.curve)
+      if (c.level_factor == 1 && c.iteration > 0 && c.energy.sil <= w.final.sil) {
+        reach = c.seconds;
+        break;
+      }
+    state.counters["speedup_total"] = w.seconds / f.seconds;
+    state.counters["speedup_to_powell_energy"] = w.seconds / reach;
     std::printf("[track bench] truth + 10 deg on arms/back, 4x2 800x600, 2 threads: fast E_sil %.5f (E %.5f) in %.2f s, "
-                "powell (%d iterations) E_sil %.5f (E %.5f) in %.2f s: fast %s, %.0fx sooner (targets <= and >= 20x); "
+                "powell (%d iterations, %ld frame renders) E_sil %.5f (E %.5f) in %.2f s: fast %s; whole runs %.0fx, "
+                "to Powell's final E_sil %.0fx sooner (%.2f s) (targets <= and >= 20x); "
                 "errors: init %.2f, fast %.2f, powell %.2f deg\n",
-                f.final.sil, f.final.total, f.seconds, po.powell.max_iterations, w.final.sil, w.final.total, w.seconds,
-                f.final.sil <= w.final.sil ? "<=" : ">", w.seconds / f.seconds,
+                f.final.sil, f.final.total, f.seconds, w.curve.back().iteration, w.evaluations, w.final.sil, w.final.total,
+                w.seconds, f.final.sil <= w.final.sil ? "<=" : ">", w.seconds / f.seconds, w.seconds / reach, reach,
                 mean_abs_rotation_error(s, init, c.truth), mean_abs_rotation_error(s, f.poses, c.truth),
                 mean_abs_rotation_error(s, w.poses, c.truth));
   }
