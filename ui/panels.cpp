@@ -196,24 +196,31 @@ void Studio::draw_plots_panel() {
     return;
   }
   const auto series = find_series(report_);
-  const float plot_h = std::max(40.f, (ImGui::GetContentRegionAvail().y - 3 * ImGui::GetTextLineHeightWithSpacing()) / 3 - 6);
+  const float plot_h = std::max(26.f, (ImGui::GetContentRegionAvail().y - 3 * ImGui::GetTextLineHeightWithSpacing()) / 3 - 8);
   const auto plot = [&](const char* title, const Series* s) {
     if (!s || s->values.empty()) {
       ImGui::TextDisabled("%s: not in report.json", title);
-      ImGui::Dummy(ImVec2(0, plot_h));
       return;
     }
     const auto [lo, hi] = std::minmax_element(s->values.begin(), s->values.end());
-    ImGui::Text("%s  (%s; %.4g .. %.4g)", title, s->path.c_str(), *lo, *hi);
-    ImGui::PlotLines(("##" + s->path).c_str(), s->values.data(), static_cast<int>(s->values.size()), 0, nullptr, *lo,
-                     *hi + 1e-9f, ImVec2(-1, plot_h));
+    ImGui::Text("%s: %.4g .. %.4g", title, *lo, *hi);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("report.json: %s (%zu values)", s->path.c_str(), s->values.size());
+    if (s->values.size() < 2) {
+      ImGui::TextDisabled("  one value: %.5g", s->values[0]);
+      return;
+    }
+    const float pad = 0.05f * (*hi - *lo) + 1e-9f;
+    ImGui::PlotLines(("##" + s->path).c_str(), s->values.data(), static_cast<int>(s->values.size()), 0, nullptr, *lo - pad,
+                     *hi + pad, ImVec2(-1, plot_h));
   };
-  plot("energy per iteration", pick_series(series, {"energy"}));
-  const Series* sil = pick_series(series, {"sil", "frame"});
-  if (!sil) sil = pick_series(series, {"sil"});
-  plot("E_sil per frame", sil);
-  const Series* jac = pick_series(series, {"jaccard", "frame"});
-  if (!jac) jac = pick_series(series, {"jaccard"});
+  const auto first = [&](std::initializer_list<std::vector<std::string>> tries) -> const Series* {
+    for (const auto& t : tries)
+      if (const Series* s = pick_series(series, t)) return s;
+    return nullptr;
+  };
+  plot("energy per iteration (Fig. 8)", first({{"energy", "iteration", "total"}, {"energy", "iteration"}, {"energy"}}));
+  plot("E_sil per frame", first({{"sil", "frame"}}));
+  const Series* jac = first({{"jaccard", "frame", "refined"}, {"jaccard", "frame"}});
   plot("held-out Jaccard per frame", jac);
 }
 

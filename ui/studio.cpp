@@ -187,11 +187,19 @@ bool Studio::open(const fs::path& path_in) {
     playing_ = false;
     // The orbit camera looks at the table centre from about the cameras' distance.
     const Eigen::Matrix4d W0 = cap_->frames.empty() ? Eigen::Matrix4d::Identity() : cap_->frames[0].table_to_world;
+    // The orbit camera looks at the subject from the side of the reconstruct cameras, far enough
+    // to show their frusta.
     orbit_ = OrbitCamera{};
     orbit_.target = (W0 * Eigen::Vector4d(0, 0, 0.9, 1)).head<3>();
     double far = 2.5;
-    for (const auto& c : cap_->cameras) far = std::max(far, (c.center_world() - orbit_.target).norm());
-    orbit_.distance_m = std::clamp(1.1 * far, 2.5, 15.0);
+    Eigen::Vector3d mean_dir = Eigen::Vector3d::Zero();
+    for (const auto& c : cap_->cameras) {
+      far = std::max(far, (c.center_world() - orbit_.target).norm());
+      if (!c.is_holdout()) mean_dir += (c.center_world() - orbit_.target).normalized();
+    }
+    if (mean_dir.head<2>().norm() > 1e-6) orbit_.yaw_deg = std::atan2(mean_dir.y(), mean_dir.x()) * 180 / M_PI + 35;
+    orbit_.pitch_deg = 28;
+    orbit_.distance_m = std::clamp(1.25 * far, 2.5, 15.0);
     recent_.add(path);
     std::snprintf(export_path_, sizeof export_path_, "%s", proj->path("model.glb").c_str());
     message("opened " + proj->root.string() + " (capture " + cap_->root.string() + ")");

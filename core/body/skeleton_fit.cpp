@@ -1,14 +1,19 @@
 #include "core/body/skeleton_fit.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <functional>
 #include <map>
 
 #include <Eigen/Dense>
+#include <Eigen/Geometry>
 
 #include "core/body/default_skeleton.hpp"
 #include "core/util/error.hpp"
+#include "core/util/parallel.hpp"
 
 namespace tt::body {
 
@@ -77,195 +82,485 @@ int levenberg_marquardt(const ResidualFn& f, Eigen::VectorXd& x, const Eigen::Ve
   return it;
 }
 
-// ---- Slices of the body ----
-struct Cluster {
-  double xmin = 0, xmax = 0;
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  double ymin = 0, ymax = 0;
-  int n = 0;
-  bool spans_midline(double mid) const { return xmin < mid && xmax > mid; }
+// ---- Horizontal cross-sections of the body ----
+// A region: one connected part of a cross-section (filled: the cells inside the outline), in the
+// body frame (the table frame turned about z by -yaw, so that the subject faces -y).
+struct Region {
+  int cells = 0;
+  double area = 0;
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();    // centroid
+  Eigen::Matrix2d m2 = Eigen::Matrix2d::Zero();   // Σ area p pᵀ about the origin
+  double xmin = 0, xmax = 0, ymin = 0, ymax = 0;
+  int first = 0;                                   // its cells in Section::cells[first, first + cells)
+  bool spans(double x) const { return xmin < x && xmax > x; }
+};
+struct Section {
+  double z = 0;
+  std::vector<Region> regions;
+  std::vector<Eigen::Vector2d> cells;  // cell centres, grouped by region
 };
 
-// Cross-sections of the mesh by horizontal planes: the triangles' intersection segments, joined
-// into connected loops through the mesh edges they cross.
+// Cuts the mesh by the planes z_k = zmin + k dz once (segments per plane, one pass over the
+// triangles); section() rasterises one plane's segments into a grid, fills the outlines (the
+// cells the outside cannot reach) and labels the connected regions. Outlines need not be
+// closed: an open one still gives a region (its rim).
 class Slicer {
  public:
-  explicit Slicer(const geometry::Mesh& m) : m_(m) {
+  Slicer(const geometry::Mesh& m, double dz) {
     const auto box = geometry::bounding_box(m.vertices);
-    zmin_ = box.lo.z();
-    zmax_ = box.hi.z();
+    z0_ = box.lo.z();
+    n_ = std::max(2, static_cast<int>(std::ceil((box.hi.z() - z0_) / dz)));
+    dz_ = (box.hi.z() - z0_) / n_;
+    segs_.resize(n_ + 1);
+    for (const auto& t : m.triangles) {
+      const auto& a = m.vertices[t[0]];
+      const auto& b = m.vertices[t[1]];
+      const auto& c = m.vertices[t[2]];
+      const double lo = std::min({a.z(), b.z(), c.z()}), hi = std::max({a.z(), b.z(), c.z()});
+      const int k0 = std::max(1, static_cast<int>(std::ceil((lo - z0_) / dz_)));
+      const int k1 = std::min(n_ - 1, static_cast<int>(std::floor((hi - z0_) / dz_)));
+      for (int k = k0; k <= k1; ++k) {
+        const double z = this->z(k);
+        float e[4];
+        int n = 0;
+        for (int i = 0; i < 3 && n < 4; ++i) {
+          const auto& p = m.vertices[t[i]];
+          const auto& q = m.vertices[t[(i + 1) % 3]];
+          if ((p.z() > z) == (q.z() > z)) continue;
+          const double u = (z - p.z()) / (q.z() - p.z());
+          e[n++] = static_cast<float>(p.x() + u * (q.x() - p.x()));
+          e[n++] = static_cast<float>(p.y() + u * (q.y() - p.y()));
+        }
+        if (n == 4) segs_[k].push_back({e[0], e[1], e[2], e[3]});
+      }
+    }
   }
-  std::vector<Cluster> at(double z, double /*half*/ = 0, double /*gap*/ = 0) const {
-    std::map<std::pair<int, int>, int> edge_id;
-    std::vector<int> parent;
-    std::vector<Eigen::Vector3d> point;
-    auto find = [&](int a) {
-      while (parent[a] != a) a = parent[a] = parent[parent[a]];
-      return a;
+  int count() const { return n_; }
+  double z(int k) const { return z0_ + k * dz_; }
+  int index(double z) const { return std::clamp(static_cast<int>(std::lround((z - z0_) / dz_)), 1, n_ - 1); }
+
+  Section section(int k, double yaw, double cell) const {
+    Section s;
+    s.z = z(k);
+    const auto& sg = segs_[k];
+    if (sg.empty()) return s;
+    const double cy = std::cos(yaw), sy = std::sin(yaw);
+    std::vector<Eigen::Vector2d> p(2 * sg.size());
+    Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e30), hi = -lo;
+    for (size_t i = 0; i < sg.size(); ++i)
+      for (int e = 0; e < 2; ++e) {
+        const double x = sg[i][2 * e], y = sg[i][2 * e + 1];
+        p[2 * i + e] = {cy * x + sy * y, -sy * x + cy * y};  // Rz(-yaw)
+        lo = lo.cwiseMin(p[2 * i + e]);
+        hi = hi.cwiseMax(p[2 * i + e]);
+      }
+    cell = std::max(cell, (hi - lo).maxCoeff() / 1500.0);
+    const Eigen::Vector2d o = lo - Eigen::Vector2d::Constant(2.5 * cell);
+    const int W = static_cast<int>((hi.x() - o.x()) / cell) + 4, Hh = static_cast<int>((hi.y() - o.y()) / cell) + 4;
+    std::vector<int> g(static_cast<size_t>(W) * Hh, 0);  // 0 free, -1 outline, -2 outside, >0 region label
+    for (size_t i = 0; i < sg.size(); ++i) {
+      const Eigen::Vector2d a = p[2 * i], d = p[2 * i + 1] - a;
+      const int steps = static_cast<int>(d.norm() / (0.5 * cell)) + 1;
+      for (int j = 0; j <= steps; ++j) {
+        const Eigen::Vector2d q = (a + d * (static_cast<double>(j) / steps) - o) / cell;
+        g[static_cast<size_t>(q.y()) * W + static_cast<size_t>(q.x())] = -1;
+      }
+    }
+    std::vector<int> stack;
+    auto flood = [&](int start, int from, int to, bool diagonal) {
+      stack.assign(1, start);
+      g[start] = to;
+      while (!stack.empty()) {
+        const int i = stack.back();
+        stack.pop_back();
+        const int x = i % W, y = i / W;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            if ((!diagonal && dx != 0 && dy != 0) || (dx == 0 && dy == 0)) continue;
+            const int nx = x + dx, ny = y + dy;
+            if (nx < 0 || ny < 0 || nx >= W || ny >= Hh) continue;
+            const int j = ny * W + nx;
+            if (to > 0 ? (g[j] == 0 || g[j] == -1) : g[j] == from) {
+              g[j] = to;
+              stack.push_back(j);
+            }
+          }
+      }
     };
-    auto node = [&](int a, int b) {
-      if (a > b) std::swap(a, b);
-      auto [it, fresh] = edge_id.emplace(std::make_pair(a, b), static_cast<int>(parent.size()));
-      if (fresh) {
-        parent.push_back(it->second);
-        const Eigen::Vector3d pa = m_.vertices[a].cast<double>(), pb = m_.vertices[b].cast<double>();
-        const double u = (z - pa.z()) / (pb.z() - pa.z());
-        point.push_back(pa + u * (pb - pa));
+    flood(0, 0, -2, false);  // the outside: 4-connected, so a diagonal outline still stops it
+    int label = 0;
+    for (int i = 0; i < W * Hh; ++i)
+      if (g[i] == 0 || g[i] == -1) flood(i, 0, ++label, true);
+    std::vector<std::vector<Eigen::Vector2d>> cells(label);
+    for (int i = 0; i < W * Hh; ++i)
+      if (g[i] > 0) cells[g[i] - 1].push_back(o + cell * Eigen::Vector2d(i % W + 0.5, i / W + 0.5));
+    for (auto& cs : cells) {
+      if (cs.size() < 3) continue;  // specks
+      Region r;
+      r.first = static_cast<int>(s.cells.size());
+      r.cells = static_cast<int>(cs.size());
+      r.area = cs.size() * cell * cell;
+      r.xmin = r.ymin = 1e30;
+      r.xmax = r.ymax = -1e30;
+      for (const auto& q : cs) {
+        r.c += q;
+        r.m2 += cell * cell * q * q.transpose();
+        r.xmin = std::min(r.xmin, q.x());
+        r.xmax = std::max(r.xmax, q.x());
+        r.ymin = std::min(r.ymin, q.y());
+        r.ymax = std::max(r.ymax, q.y());
       }
-      return it->second;
-    };
-    std::vector<std::pair<int, int>> segs;
-    for (const auto& t : m_.triangles) {
-      int ends[2], n = 0;
-      for (int k = 0; k < 3 && n < 2; ++k) {
-        const int a = t[k], b = t[(k + 1) % 3];
-        const bool above_a = m_.vertices[a].z() > z, above_b = m_.vertices[b].z() > z;
-        if (above_a != above_b) ends[n++] = node(a, b);
-      }
-      if (n == 2) {
-        segs.push_back({ends[0], ends[1]});
-        parent[find(ends[0])] = find(ends[1]);
-      }
+      r.c /= static_cast<double>(cs.size());
+      s.cells.insert(s.cells.end(), cs.begin(), cs.end());
+      s.regions.push_back(r);
     }
-    std::map<int, Cluster> by_root;
-    std::map<int, double> length;
-    for (const auto& [a, b] : segs) {
-      const int r = find(a);
-      Cluster& c = by_root[r];
-      const double l = (point[a] - point[b]).norm();
-      if (c.n == 0) {
-        c.xmin = c.xmax = point[a].x();
-        c.ymin = c.ymax = point[a].y();
-      }
-      for (const auto& p : {point[a], point[b]}) {
-        c.xmin = std::min(c.xmin, p.x());
-        c.xmax = std::max(c.xmax, p.x());
-        c.ymin = std::min(c.ymin, p.y());
-        c.ymax = std::max(c.ymax, p.y());
-      }
-      c.centroid += l * 0.5 * (point[a] + point[b]);
-      length[r] += l;
-      ++c.n;
-    }
-    std::vector<Cluster> out;
-    for (auto& [r, c] : by_root) {
-      if (length[r] <= 0) continue;
-      c.centroid /= length[r];
-      out.push_back(c);
-    }
-    return out;
+    return s;
   }
-  double zmin() const { return zmin_; }
-  double zmax() const { return zmax_; }
 
  private:
-  const geometry::Mesh& m_;
-  double zmin_ = 0, zmax_ = 0;
+  double z0_ = 0, dz_ = 0.01;
+  int n_ = 2;
+  std::vector<std::vector<std::array<float, 4>>> segs_;
 };
+
+int largest(const Section& s) {
+  int best = -1;
+  for (int i = 0; i < static_cast<int>(s.regions.size()); ++i)
+    if (best < 0 || s.regions[i].area > s.regions[best].area) best = i;
+  return best;
+}
+
+// The region nearest to p (centroid distance), -1 when none is within reach; skip: a region to leave out.
+int nearest(const Section& s, const Eigen::Vector2d& p, double reach, int skip = -1) {
+  int best = -1;
+  double bd = reach;
+  for (int i = 0; i < static_cast<int>(s.regions.size()); ++i) {
+    const double d = (s.regions[i].c - p).norm();
+    if (i != skip && d < bd) bd = d, best = i;
+  }
+  return best;
+}
 
 // Winter's segment proportions (fractions of stature H).
 constexpr double kAnkle = 0.039, kKnee = 0.285, kHip = 0.530, kShoulder = 0.818, kChin = 0.870;
 constexpr double kUpperArm = 0.186, kForearm = 0.146, kHand = 0.108;
 constexpr double kRootAboveHip = 0.03;  // the pelvis reference point a little above the hip joints
 
-}  // namespace
+// Least-squares line x(z) = a + b z through points (x or y against z); evaluates it at z.
+double line_at(const std::vector<Eigen::Vector3d>& pts, int axis, double z) {
+  if (pts.empty()) return 0;
+  if (pts.size() < 3) return pts.back()[axis];
+  double sz = 0, sv = 0, szz = 0, szv = 0;
+  for (const auto& q : pts) sz += q.z(), sv += q[axis], szz += q.z() * q.z(), szv += q.z() * q[axis];
+  const double n = static_cast<double>(pts.size()), den = n * szz - sz * sz;
+  if (std::abs(den) < 1e-12) return sv / n;
+  const double b = (n * szv - sz * sv) / den;
+  return (sv - b * sz) / n + b * z;
+}
 
-std::vector<JointTarget> guess_joint_targets(const Skeleton& base, const geometry::Mesh& body) {
+Eigen::Vector3d rotate_z(const Eigen::Vector3d& p, double yaw) {
+  return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * p;
+}
+
+// Guess in the body frame plus the facing (yaw) that maps it to the table frame.
+struct BodyGuess {
+  std::vector<JointTarget> targets;  // body frame
+  double yaw = 0;                    // radians: table = Rz(yaw) body
+  std::vector<std::string> warnings;
+};
+
+BodyGuess guess_in_body_frame(const Skeleton& base, const geometry::Mesh& body) {
   if (body.vertices.size() < 100) input_error("skeleton fit: the body mesh has too few vertices");
-  const Slicer sl(body);
-  const double z0 = sl.zmin();
-  const double H = sl.zmax() - z0;
-  if (!(H > 0.3)) input_error("skeleton fit: the body is " + std::to_string(H) + " m tall; expected a standing person in metres");
-  const double mid = 0.5 * (geometry::bounding_box(body.vertices).lo.x() + geometry::bounding_box(body.vertices).hi.x());
+  const auto box = geometry::bounding_box(body.vertices);
+  // The floor: the lowest point, or the table (z = 0) where a hull leaks a little below it.
+  const double z0 = box.lo.z() < 0 && box.lo.z() > -0.1 && box.hi.z() > 0.3 ? 0.0 : box.lo.z();
+  const double H = box.hi.z() - z0;
+  if (!(H > 0.3) || !(H < 4.0))
+    input_error("skeleton fit: the body is " + std::to_string(H) + " m tall; expected a standing person in metres");
+  if (box.size().head<2>().maxCoeff() > 2.5 * H)
+    input_error("skeleton fit: the mesh is " + std::to_string(box.size().head<2>().maxCoeff()) + " m wide and " +
+                std::to_string(H) + " m tall; expected a standing person");
+  BodyGuess out;
+  const double cell = std::clamp(H / 300, 0.002, 0.02);
+  const Slicer sl(body, std::clamp(H / 180, 0.003, 0.02));
   auto Z = [&](double f) { return z0 + f * H; };
-  auto torso = [&](double z) -> Cluster {
-    const auto cs = sl.at(z);
-    for (const auto& c : cs)
-      if (c.spans_midline(mid)) return c;
-    input_error("skeleton fit: no body slice crosses the midline at height " + std::to_string(z - z0) + " m");
-  };
-  // The side's cluster closest to the midline (legs), or farthest from it (arms).
-  auto side_cluster = [&](const std::vector<Cluster>& cs, double sigma, bool outermost, const Cluster** out) {
-    *out = nullptr;
-    for (const auto& c : cs) {
-      if (c.spans_midline(mid) || sigma * (c.centroid.x() - mid) <= 0) continue;
-      if (!*out || (outermost ? sigma * (c.centroid.x() - (*out)->centroid.x()) > 0
-                              : sigma * (c.centroid.x() - (*out)->centroid.x()) < 0))
-        *out = &c;
+  auto K = [&](double f) { return sl.index(Z(f)); };
+
+  // ---- Facing: the left-right axis is the widest horizontal spread of the body's volume (the
+  // arms and legs of an A-pose, the shoulders); the toes point forwards. ----
+  {
+    double A = 0;
+    Eigen::Vector2d m1 = Eigen::Vector2d::Zero();
+    Eigen::Matrix2d m2 = Eigen::Matrix2d::Zero();
+    for (int k = K(0.03); k <= K(0.9); k += 3)
+      for (const auto& r : sl.section(k, 0, 2 * cell).regions) A += r.area, m1 += r.area * r.c, m2 += r.m2;
+    if (!(A > 0)) input_error("skeleton fit: the mesh has no cross-sections (is it closed?)");
+    m1 /= A;
+    const Eigen::Matrix2d cov = m2 / A - m1 * m1.transpose();
+    // Principal axes of the 2x2 covariance in closed form.
+    const double tr = cov.trace(), det = cov.determinant();
+    const double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - det));
+    const double l1 = 0.5 * tr + disc, l2 = 0.5 * tr - disc;
+    double yaw = 0.5 * std::atan2(2 * cov(0, 1), cov(0, 0) - cov(1, 1));  // the major axis
+    if (std::getenv("TT_FIT_DEBUG")) std::fprintf(stderr, "axes %.4f %.4f yaw0 %.2f\n", l1, l2, yaw * 180 / M_PI);
+    if (l1 < 1.2 * l2) {
+      out.warnings.push_back("skeleton fit: the body is about as deep as it is wide; assuming it faces -y");
+      yaw = 0;
+    } else {
+      // The feet: soles reach further forwards (-y in the body frame) than the shanks above them.
+      const Section sole = sl.section(K(0.015), yaw, cell), shank = sl.section(K(0.10), yaw, cell);
+      double d = 0;
+      int sides = 0;
+      const int ls = largest(shank);
+      const double mx = ls >= 0 ? 0.5 * (shank.regions[ls].xmin + shank.regions[ls].xmax) : 0;
+      for (const double sigma : {1.0, -1.0}) {
+        auto biggest_on_side = [&](const Section& s) {
+          int b = -1;
+          for (int i = 0; i < static_cast<int>(s.regions.size()); ++i)
+            if (sigma * (s.regions[i].c.x() - mx) > 0 && (b < 0 || s.regions[i].area > s.regions[b].area)) b = i;
+          return b;
+        };
+        const int a = biggest_on_side(sole), b = biggest_on_side(shank);
+        if (a >= 0 && b >= 0) d += sole.regions[a].c.y() - shank.regions[b].c.y(), ++sides;
+      }
+      if (sides > 0 && std::abs(d / sides) > 0.004 * H) {
+        if (d > 0) yaw += M_PI;
+      } else {
+        out.warnings.push_back("skeleton fit: could not tell front from back by the feet; taking the side nearer -y");
+        if (std::cos(yaw) < 0) yaw += M_PI;
+      }
     }
+    out.yaw = std::remainder(yaw, 2 * M_PI);
+    if (std::getenv("TT_FIT_DEBUG")) std::fprintf(stderr, "facing %.2f deg\n", out.yaw * 180 / M_PI);
+  }
+
+  std::vector<Section> S(sl.count());
+  tt::parallel_for(1, sl.count(), [&](std::size_t k) { S[k] = sl.section(static_cast<int>(k), out.yaw, cell); });
+
+  if (std::getenv("TT_FIT_DEBUG"))
+    for (int k = 1; k < sl.count(); k += 2) {
+      std::fprintf(stderr, "z %.3f:", S[k].z - z0);
+      for (const auto& r : S[k].regions) std::fprintf(stderr, "  [%.3f %.3f | %.3f..%.3f a%.1f]", r.c.x(), r.c.y(), r.xmin, r.xmax, 1e4 * r.area);
+      std::fprintf(stderr, "\n");
+    }
+  // Midline: the abdomen's centre.
+  double mid = 0;
+  {
+    const Section& s = S[K(0.58)];
+    const int t = largest(s);
+    if (t < 0) input_error("skeleton fit: no body cross-section at hip height");
+    mid = 0.5 * (s.regions[t].xmin + s.regions[t].xmax);
+    mid = 0.5 * (mid + s.regions[t].c.x());
+  }
+  // The torso at slice k: the region across the midline (else the one nearest to it).
+  auto torso = [&](int k) -> int {
+    const Section& s = S[k];
+    int best = -1;
+    for (int i = 0; i < static_cast<int>(s.regions.size()); ++i)
+      if (s.regions[i].spans(mid) && (best < 0 || s.regions[i].area > s.regions[best].area)) best = i;
+    if (best < 0) best = nearest(s, {mid, s.regions.empty() ? 0.0 : s.regions[0].c.y()}, 1e30);
+    if (best < 0) input_error("skeleton fit: no body cross-section at height " + std::to_string(S[k].z - z0) + " m");
+    return best;
   };
-  // Crotch: the first height where a slice crosses the midline.
+  auto torso_point = [&](double z) {
+    const int k = sl.index(z);
+    return Eigen::Vector3d(mid, S[k].regions[torso(k)].c.y(), z);
+  };
+  const double reach = 0.05 + 2 * (sl.z(2) - sl.z(1));  // how far a limb's centre moves between slices
+
+  // ---- Legs: from the shanks up to where they join (the crotch) ----
+  std::vector<Eigen::Vector3d> leg[2];
+  std::vector<int> leg_region[2];  // per slice, -1 above the crotch
+  for (auto& lr : leg_region) lr.assign(sl.count(), -1);
   double crotch = -1;
-  for (double f = 0.30; f < 0.65; f += 0.003) {
-    bool spans = false;
-    for (const auto& c : sl.at(Z(f))) spans = spans || c.spans_midline(mid);
-    if (spans) {
-      crotch = Z(f);
-      break;
+  {
+    const int ks = K(0.10);
+    Eigen::Vector2d at[2];
+    for (int side = 0; side < 2; ++side) {
+      const double sigma = side == 0 ? 1.0 : -1.0;
+      int b = -1;
+      for (int i = 0; i < static_cast<int>(S[ks].regions.size()); ++i) {
+        const Region& r = S[ks].regions[i];
+        if (sigma * (r.c.x() - mid) > 0 && !r.spans(mid) && (b < 0 || r.area > S[ks].regions[b].area)) b = i;
+      }
+      if (b < 0) input_error("skeleton fit: no separate " + std::string(side == 0 ? "left" : "right") +
+                             " leg at shank height; is this a person standing with the legs apart?");
+      at[side] = S[ks].regions[b].c;
+    }
+    for (int dir : {-1, 1}) {
+      Eigen::Vector2d p[2] = {at[0], at[1]};
+      for (int k = dir < 0 ? ks : ks + 1; dir < 0 ? k >= 1 : k < sl.count(); k += dir) {
+        const int a = nearest(S[k], p[0], reach), b = nearest(S[k], p[1], reach);
+        if (dir > 0 && (a < 0 || b < 0 || a == b)) {
+          crotch = S[k].z;
+          break;
+        }
+        if (a < 0 || b < 0 || a == b) break;
+        for (int side = 0; side < 2; ++side) {
+          const int r = side == 0 ? a : b;
+          p[side] = S[k].regions[r].c;
+          leg_region[side][k] = r;
+          leg[side].push_back({p[side].x(), p[side].y(), S[k].z});
+        }
+      }
+    }
+    for (auto& l : leg) std::sort(l.begin(), l.end(), [](const auto& u, const auto& v) { return u.z() < v.z(); });
+    if (crotch < Z(0.30) || crotch > Z(0.65)) {
+      out.warnings.push_back("skeleton fit: the legs join at " + std::to_string(crotch - z0) +
+                             " m; using body proportions for the hips");
+      crotch = std::clamp(crotch, Z(0.30), Z(0.50));
     }
   }
-  if (crotch < 0) input_error("skeleton fit: could not find the crotch (legs never join); is the body standing?");
 
-  std::vector<JointTarget> t;
+  std::vector<JointTarget>& t = out.targets;
   auto add = [&](const std::string& name, const std::string& bone, bool tip, const Eigen::Vector3d& p, double w = 1.0) {
     const int b = base.bone_index(bone);
     if (b < 0) input_error("skeleton fit: the skeleton has no bone " + bone + " (the guess needs the default skeleton's bones)");
     t.push_back({name, b, tip, p, w});
   };
   double hip_z = 0;
-  for (const double sigma : {1.0, -1.0}) {
-    const std::string s = sigma > 0 ? "_l" : "_r";  // the subject's left is +x
-    auto leg_at = [&](double z) {
-      const auto cs = sl.at(z);
-      const Cluster* c = nullptr;
-      side_cluster(cs, sigma, false, &c);
-      if (!c) input_error("skeleton fit: no " + std::string(sigma > 0 ? "left" : "right") + " leg at height " +
-                          std::to_string(z - z0) + " m");
-      return *c;
+  for (int side = 0; side < 2; ++side) {
+    const double sigma = side == 0 ? 1.0 : -1.0;
+    const std::string s = side == 0 ? "_l" : "_r";  // the subject's left is +x
+    const auto& L = leg[side];
+    auto leg_near = [&](double z, double half) {  // centroids within z ± half
+      std::vector<Eigen::Vector3d> v;
+      for (const auto& q : L)
+        if (std::abs(q.z() - z) <= half) v.push_back(q);
+      return v;
     };
-    const Cluster shank = leg_at(Z(2 * kAnkle));
-    const Cluster foot = leg_at(Z(0.3 * kAnkle));
-    const Cluster knee = leg_at(Z(kKnee));
-    const Cluster thigh = leg_at(crotch - 0.03 * H);
+    auto leg_at = [&](double z) {
+      auto v = leg_near(z, 0.02 * H);
+      if (v.empty()) v = L;
+      return Eigen::Vector3d(line_at(v, 0, z), line_at(v, 1, z), z);
+    };
     const double zh = std::max(Z(kHip), crotch + 0.02 * H);
     hip_z += 0.5 * zh;
-    add("ankle" + s, "foot" + s, false, {shank.centroid.x(), shank.centroid.y(), Z(kAnkle)});
-    add("toe" + s, "foot" + s, true, {foot.centroid.x(), foot.ymin + 0.01 * H, z0 + 0.005 * H}, 0.3);
-    add("knee" + s, "tibia" + s, false, {knee.centroid.x(), knee.centroid.y(), Z(kKnee)});
-    add("hip" + s, "femur" + s, false, {thigh.centroid.x(), torso(zh).centroid.y(), zh});
-
-    // The arm: slice centroids from where it leaves the torso down to the finger tips.
-    std::vector<Eigen::Vector3d> line;
-    double bottom = -1;
-    for (double z = Z(kShoulder); z > z0 + 0.2 * H; z -= 0.01) {
-      const auto cs = sl.at(z);
-      const Cluster* c = nullptr;
-      side_cluster(cs, sigma, true, &c);
-      const Cluster* inner = nullptr;
-      side_cluster(cs, sigma, false, &inner);
-      // Below the crotch the innermost cluster is the leg; the arm must be a separate one.
-      if (c && z < crotch && c == inner) c = nullptr;
-      if (c && !line.empty() && (c->centroid - line.back()).norm() > 0.08) c = nullptr;
-      if (!c) {
-        if (!line.empty()) break;
-        continue;
-      }
-      line.push_back(c->centroid);
-      bottom = z;
+    // The thigh's axis from above the knee to below the crotch, extended up to the hip joint.
+    std::vector<Eigen::Vector3d> thigh;
+    for (const auto& q : L)
+      if (q.z() > Z(kKnee + 0.05) && q.z() < crotch - 0.03 * H) thigh.push_back(q);
+    double hip_x = thigh.size() >= 3 ? line_at(thigh, 0, zh) : mid + sigma * 0.05 * H;
+    if (sigma * (hip_x - mid) < 0.02 * H || sigma * (hip_x - mid) > 0.10 * H) hip_x = mid + sigma * 0.05 * H;
+    const Eigen::Vector3d ankle = leg_at(Z(2 * kAnkle));
+    add("ankle" + s, "foot" + s, false, {ankle.x(), ankle.y(), Z(kAnkle)});
+    {
+      const Section& so = S[K(0.005)];
+      const int f = nearest(so, ankle.head<2>(), 0.15 * H);
+      if (f >= 0) add("toe" + s, "foot" + s, true, {so.regions[f].c.x(), so.regions[f].ymin + 0.01 * H, z0 + 0.005 * H}, 0.3);
     }
-    if (line.size() < 10)
-      input_error(std::string("skeleton fit: no separate ") + (sigma > 0 ? "left" : "right") +
-                  " arm found in the slices; the body should hold its arms away from the body (A-pose)");
-    // Shoulder: the first 12 cm of the free arm extrapolated up to the shoulder height.
-    const size_t k = std::min<size_t>(line.size() - 1, 12);
-    const Eigen::Vector3d d = (line[0] - line[k]).normalized();
+    add("knee" + s, "tibia" + s, false, leg_at(Z(kKnee)));
+    add("hip" + s, "femur" + s, false, {hip_x, torso_point(zh).y(), zh});
+  }
+
+  // ---- Arms: traced up from the hands (where they are clearly apart from the body) ----
+  for (int side = 0; side < 2; ++side) {
+    const double sigma = side == 0 ? 1.0 : -1.0;
+    const std::string s = side == 0 ? "_l" : "_r";
+    const std::string which = side == 0 ? "left" : "right";
+    const double min_area = 4 * cell * cell;
+    auto free_limb = [&](int k, int i) {
+      const Region& r = S[k].regions[i];
+      return r.area >= min_area && !r.spans(mid) && sigma * (r.c.x() - mid) > 0 && i != leg_region[0][k] &&
+             i != leg_region[1][k] && i != torso(k);
+    };
+    // Chains of separate regions, slice by slice upwards; the arm is the longest.
+    std::vector<Eigen::Vector3d> best, cur;
+    std::vector<int> best_k, cur_k, best_r, cur_r;  // slice and region of each centre
+    auto close = [&] {
+      if (!cur.empty() && (best.empty() || cur.back().z() - cur.front().z() > best.back().z() - best.front().z()))
+        best = cur, best_k = cur_k, best_r = cur_r;
+      cur.clear();
+      cur_k.clear();
+      cur_r.clear();
+    };
+    for (int k = K(0.2); k <= K(0.88); ++k) {
+      int pick = -1;
+      if (!cur.empty()) {
+        pick = nearest(S[k], cur.back().head<2>(), reach);
+        if (pick >= 0 && !free_limb(k, pick)) pick = -1;
+        if (pick < 0) close();
+      }
+      if (cur.empty())
+        for (int i = 0; i < static_cast<int>(S[k].regions.size()); ++i)
+          if (free_limb(k, i) && (pick < 0 || sigma * (S[k].regions[i].c.x() - S[k].regions[pick].c.x()) > 0)) pick = i;
+      if (pick >= 0) {
+        cur.push_back({S[k].regions[pick].c.x(), S[k].regions[pick].c.y(), S[k].z});
+        cur_k.push_back(k);
+        cur_r.push_back(pick);
+      }
+    }
+    close();
     const double zs = Z(kShoulder);
-    const Eigen::Vector3d shoulder = line[0] + d * ((zs - line[0].z()) / std::max(1e-3, d.z()));
+    if (best.size() < 2) {
+      // No free arm: the A-pose by proportions, weakly.
+      out.warnings.push_back("skeleton fit: no separate " + which + " arm found in the slices; placing it by body proportions");
+      const Eigen::Vector3d sh(mid + sigma * 0.13 * H, torso_point(zs).y(), zs);
+      const double c45 = std::sqrt(0.5);
+      const Eigen::Vector3d el = sh + kUpperArm * H * Eigen::Vector3d(sigma * c45, 0, -c45);
+      add("shoulder" + s, "humerus" + s, false, sh, 0.5);
+      add("elbow" + s, "radius" + s, false, el, 0.1);
+      add("wrist" + s, "radius" + s, true, el + kForearm * H * Eigen::Vector3d(sigma * c45, 0, -c45), 0.1);
+      continue;
+    }
+    // Above the chain the arm has merged with the torso: follow its outer side (the region's
+    // outermost cells less the arm's half width measured on the free part).
+    std::vector<Eigen::Vector3d> line = best;
+    const double bottom = best.front().z() - 0.5 * (sl.z(2) - sl.z(1));
+    {
+      std::vector<double> hw;
+      for (size_t i = best.size() > 8 ? best.size() - 8 : 0; i < best.size(); ++i) {
+        const Region& r = S[best_k[i]].regions[best_r[i]];
+        hw.push_back(sigma > 0 ? r.xmax - r.c.x() : r.c.x() - r.xmin);
+      }
+      std::nth_element(hw.begin(), hw.begin() + hw.size() / 2, hw.end());
+      const double half = hw[hw.size() / 2];
+      for (int k = best_k.back() + 1; k < sl.count() && S[k].z <= zs + 0.02 * H; ++k) {
+        const int r = nearest(S[k], line.back().head<2>(), 0.5 * H);
+        if (r < 0) break;
+        const Section& sec = S[k];
+        const Region& R = sec.regions[r];
+        const double outer = sigma > 0 ? R.xmax : R.xmin;
+        const double x = outer - sigma * half;
+        double y = 0;
+        int n = 0;
+        for (int i = R.first; i < R.first + R.cells; ++i)
+          if (sigma * (sec.cells[i].x() - x) > -half) y += sec.cells[i].y(), ++n;
+        if (n == 0) break;
+        const Eigen::Vector3d q(x, y / n, sec.z);
+        if ((q.head<2>() - line.back().head<2>()).norm() > reach || sigma * (x - mid) < 0.05 * H) break;
+        line.push_back(q);
+      }
+    }
+    // Shoulder: on the traced arm at shoulder height, or the top 10 cm of it extended up to there.
+    Eigen::Vector3d shoulder;
+    if (line.back().z() >= zs) {
+      size_t i = 1;
+      while (line[i].z() < zs) ++i;
+      const double u = (zs - line[i - 1].z()) / std::max(1e-9, line[i].z() - line[i - 1].z());
+      shoulder = line[i - 1] + u * (line[i] - line[i - 1]);
+      line.resize(i);
+    } else {
+      std::vector<Eigen::Vector3d> top;
+      for (const auto& q : line)
+        if (q.z() > line.back().z() - 0.06 * H) top.push_back(q);
+      shoulder = {line_at(top, 0, zs), line_at(top, 1, zs), zs};
+    }
+    std::reverse(line.begin(), line.end());
     std::vector<Eigen::Vector3d> poly = {shoulder};
     poly.insert(poly.end(), line.begin(), line.end());
-    poly.push_back(Eigen::Vector3d(line.back().x(), line.back().y(), bottom - 0.01));
+    poly.push_back(Eigen::Vector3d(line.back().x(), line.back().y(), bottom));
     std::vector<double> arc = {0};
     for (size_t i = 1; i < poly.size(); ++i) arc.push_back(arc.back() + (poly[i] - poly[i - 1]).norm());
+    // A hull may lack the hands or forearms (carved away where they moved between frames):
+    // continue a short arm straight, along the shoulder-to-end chord, to the usual arm length.
+    const double arm_length = (kUpperArm + kForearm + kHand) * H, seen = arc.back();
+    if (seen < 0.85 * arm_length) {
+      out.warnings.push_back("skeleton fit: the " + which + " arm ends " + std::to_string(seen) +
+                             " m from the shoulder; extending it to the usual length");
+      poly.push_back(poly.back() + (poly.back() - shoulder).normalized() * (arm_length - seen));
+      arc.push_back(arm_length);
+    }
     auto at_arc = [&](double a) {
       for (size_t i = 1; i < poly.size(); ++i)
         if (arc[i] >= a) {
@@ -275,32 +570,77 @@ std::vector<JointTarget> guess_joint_targets(const Skeleton& base, const geometr
       return poly.back();
     };
     const double wrist_arc = std::max(0.3 * arc.back(), arc.back() - kHand * H);
+    const double elbow_arc = wrist_arc * kUpperArm / (kUpperArm + kForearm);
     add("shoulder" + s, "humerus" + s, false, shoulder);
-    add("elbow" + s, "radius" + s, false, at_arc(wrist_arc * kUpperArm / (kUpperArm + kForearm)));
-    add("wrist" + s, "radius" + s, true, at_arc(wrist_arc));
+    add("elbow" + s, "radius" + s, false, at_arc(elbow_arc), elbow_arc > seen ? 0.3 : 1.0);
+    add("wrist" + s, "radius" + s, true, at_arc(wrist_arc), wrist_arc > seen ? 0.3 : 1.0);
   }
-  // The spine on the torso's slice centroids.
+
+  // ---- The spine on the torso's centres ----
   const auto M0 = forward_kinematics(base, base.zero_pose());
   const auto j0 = joint_positions(base, M0);
-  const int rb = 0, th = require_bone(base, "thorax", "skeleton fit"), nk = require_bone(base, "neck", "skeleton fit");
-  const double thorax_frac = (j0[th].z() - j0[rb].z()) / std::max(1e-6, j0[nk].z() - j0[rb].z());
+  const int th = require_bone(base, "thorax", "skeleton fit"), nk = require_bone(base, "neck", "skeleton fit");
   const double root_z = hip_z + kRootAboveHip * H;
   const double neck_z = Z(0.5 * (kShoulder + kChin));
   const double top_z = z0 + H;
   const double head_z = 0.5 * (neck_z + top_z);
-  const double thorax_z = root_z + thorax_frac * (neck_z - root_z);
-  auto spine = [&](double z) {
-    const Cluster c = torso(z);
-    return Eigen::Vector3d(mid, c.centroid.y(), z);
-  };
-  add("root", base.bones[0].name, false, spine(root_z));
-  add("thorax", "thorax", false, spine(thorax_z));
-  add("neck", "neck", false, spine(neck_z));
-  add("head", "head", false, spine(head_z));
-  Eigen::Vector3d top = spine(Z(0.97));
+  add("root", base.bones[0].name, false, torso_point(root_z));
+  // The neck joint at the base of the neck (halfway from the shoulders to the chin), the thorax
+  // joint at the skeleton's own fraction of the way from the root up to it.
+  const double thorax_frac = std::clamp((j0[th].z() - j0[0].z()) / std::max(1e-6, j0[nk].z() - j0[0].z()), 0.0, 1.0);
+  add("thorax", "thorax", false, torso_point(root_z + thorax_frac * (neck_z - root_z)));
+  add("neck", "neck", false, torso_point(neck_z));
+  add("head", "head", false, torso_point(head_z));
+  Eigen::Vector3d top = torso_point(Z(0.97));
   top.z() = top_z;
   add("head_top", "head", true, top, 0.5);
-  return t;
+  return out;
+}
+
+}  // namespace
+
+JointGuess guess_joints(const Skeleton& base, const geometry::Mesh& body) {
+  BodyGuess g = guess_in_body_frame(base, body);
+  JointGuess out;
+  out.facing_deg = g.yaw * 180.0 / M_PI;
+  out.warnings = std::move(g.warnings);
+  out.targets = std::move(g.targets);
+  for (auto& t : out.targets) t.position = rotate_z(t.position, g.yaw);
+  return out;
+}
+
+std::vector<JointTarget> guess_joint_targets(const Skeleton& base, const geometry::Mesh& body) {
+  return guess_joints(base, body).targets;
+}
+
+FitResult fit_skeleton(const Skeleton& base, const geometry::Mesh& body, const FitOptions& options, const JobContext* job) {
+  if (job) job->report(0.0, "fit", "guessing joints");
+  BodyGuess g = guess_in_body_frame(base, body);
+  if (job) job->report(0.2, "fit", "inverse kinematics");
+  // The IK starts from the A-pose facing -y, so it runs in the body frame; the result is turned
+  // back by the facing: M_root = T_root Tr(t) Rz Ry Rx with T_root a translation, so turning the
+  // world about z adds the facing to rz and turns (T_root's offset + t).
+  const Bone& root = base.bones[0];
+  const bool turnable = root.dofs.size() >= 4 && root.rest_offset.topLeftCorner<3, 3>().isIdentity(1e-9) &&
+                        root.dofs[0].type == DofType::kTranslation && root.dofs[0].axis == 0 &&
+                        root.dofs[1].type == DofType::kTranslation && root.dofs[1].axis == 1 &&
+                        root.dofs[2].type == DofType::kTranslation && root.dofs[2].axis == 2 &&
+                        root.dofs[3].type == DofType::kRotation && root.dofs[3].axis == 2;
+  if (!turnable)
+    for (auto& t : g.targets) t.position = rotate_z(t.position, g.yaw);
+  FitResult r = fit_skeleton_to_targets(base, g.targets, {}, options, job);
+  if (turnable) {
+    const Eigen::Vector3d p = root.rest_offset.topRightCorner<3, 1>();
+    const Eigen::Vector3d tr = rotate_z(p + r.theta.head<3>(), g.yaw) - p;
+    r.theta.head<3>() = tr;
+    r.theta[3] = std::remainder(r.theta[3] + g.yaw * 180.0 / M_PI, 360.0);
+    r.theta = r.skeleton.clamp(r.theta);
+    for (auto& t : r.targets) t.position = rotate_z(t.position, g.yaw);
+  }
+  r.facing_deg = g.yaw * 180.0 / M_PI;
+  r.warnings.insert(r.warnings.begin(), g.warnings.begin(), g.warnings.end());
+  if (job) job->report(1.0, "fit", "done");
+  return r;
 }
 
 FitResult fit_skeleton_to_targets(const Skeleton& base, const std::vector<JointTarget>& targets,
@@ -415,15 +755,6 @@ FitResult fit_skeleton_to_targets(const Skeleton& base, const std::vector<JointT
     if (x[nd + g] <= lo[nd + g] + 1e-9 || x[nd + g] >= hi[nd + g] - 1e-9)
       res.warnings.push_back("skeleton fit: a bone scale reached its bound");
   return res;
-}
-
-FitResult fit_skeleton(const Skeleton& base, const geometry::Mesh& body, const FitOptions& options, const JobContext* job) {
-  if (job) job->report(0.0, "fit", "guessing joints");
-  const auto targets = guess_joint_targets(base, body);
-  if (job) job->report(0.2, "fit", "inverse kinematics");
-  auto r = fit_skeleton_to_targets(base, targets, {}, options, job);
-  if (job) job->report(1.0, "fit", "done");
-  return r;
 }
 
 Eigen::VectorXd ik_move_joint(const Skeleton& s, const Eigen::VectorXd& theta, int bone, const Eigen::Vector3d& target,

@@ -33,11 +33,27 @@ Skeleton scaled_skeleton(const Skeleton& base, const std::vector<Eigen::Vector3d
 Eigen::Vector3d target_point(const Skeleton& s, const std::vector<Eigen::Matrix4d>& M, const JointTarget& t);
 
 /// Automatic guess of the default skeleton's joints on a body standing in the table frame (z up,
-/// feet on the lowest point, facing -y, arms down and away from the body, e.g. an A-pose), from
-/// horizontal mesh slices and body proportions (Winter, "Biomechanics and Motor Control of Human
-/// Movement", segment lengths as fractions of stature H). Needs the default skeleton's bone names;
-/// InputError when the slices do not show two legs and two separate arms.
-std::vector<JointTarget> guess_joint_targets(const Skeleton& base, const geometry::Mesh& body);
+/// feet on the lowest point, arms down and away from the body, e.g. an A-pose), from horizontal
+/// cross-sections of the mesh (filled and split into connected regions) and body proportions
+/// (Winter, "Biomechanics and Motor Control of Human Movement", segment lengths as fractions of
+/// stature H). Works on visual hulls (fatter than the body, arms merged with the torso near the
+/// armpits, 100k+ vertices):
+///  - facing: the left-right axis is the principal axis of the body's horizontal spread, the
+///    front is where the soles reach beyond the shanks (the subject need not face -y);
+///  - legs: traced up from the shanks to where they join (the crotch); hips on the thighs' axes;
+///  - arms: the longest chain of separate regions on each side, traced up from the hands, then
+///    along the outer side of the merged torso up to shoulder height;
+///  - spine and head: torso centres at proportional heights.
+/// Needs the default skeleton's bone names. InputError only when the mesh clearly shows no
+/// standing person (too small or flat, no two legs at shank height); a missing arm or an odd
+/// crotch falls back to proportions with a warning.
+struct JointGuess {
+  std::vector<JointTarget> targets;   // in the table frame
+  double facing_deg = 0;              // yaw of the subject: 0 = facing -y (left +x), 90 = facing +x
+  std::vector<std::string> warnings;
+};
+JointGuess guess_joints(const Skeleton& base, const geometry::Mesh& body);
+std::vector<JointTarget> guess_joint_targets(const Skeleton& base, const geometry::Mesh& body);  // guess_joints().targets
 
 struct FitOptions {
   int max_iterations = 60;
@@ -56,6 +72,7 @@ struct FitResult {
   std::vector<double> target_error_m;  // per target after the fit
   double mean_error_m = 0, max_error_m = 0;
   int iterations = 0;
+  double facing_deg = 0;          // fit_skeleton: the subject's facing found by guess_joints
   std::vector<std::string> warnings;
 };
 
@@ -65,7 +82,7 @@ FitResult fit_skeleton_to_targets(const Skeleton& base, const std::vector<JointT
                                   const Eigen::VectorXd& theta0 = {}, const FitOptions& options = {},
                                   const JobContext* job = nullptr);
 
-/// guess_joint_targets + fit_skeleton_to_targets.
+/// guess_joints + fit_skeleton_to_targets (run in the subject's own frame, then turned by its facing).
 FitResult fit_skeleton(const Skeleton& base, const geometry::Mesh& body, const FitOptions& options = {},
                        const JobContext* job = nullptr);
 

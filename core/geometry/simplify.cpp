@@ -204,9 +204,12 @@ class Simplifier {
   SimplifyOptions opts_;
   SimplifyStats st_;
   Vec3d offset_ = Vec3d::Zero();  // positions are centred for conditioning
-  std::vector<Vec3d> pos_;
-  std::vector<Quadric> quad_;
-  std::vector<double> weight_;          // area behind each quadric
+  struct VertexData {
+    Quadric q;   // sum of the area-weighted plane quadrics of the input triangles behind it
+    Vec3d p;     // position (centred)
+    double w;    // area behind the quadric
+  };
+  std::vector<VertexData> vd_;  // together: a collapse test reads all three
   std::vector<Eigen::Vector3f> color_;  // empty when the input has none
   std::vector<std::uint8_t> alive_, locked_;
   std::vector<Tri> tri_;
@@ -216,7 +219,6 @@ class Simplifier {
   std::uint32_t stamp_ = 0;
   QuadHeap heap_;
   std::vector<std::uint8_t> retry_;  // a collapse next to this vertex was rejected
-  std::vector<int> ring_;            // scratch: one-ring of the moved vertex
   struct Moved {
     Vec3d n_old, n_new;
     double q_old;
@@ -234,10 +236,8 @@ void Simplifier::load(const Mesh& in) {
                 std::to_string(nv) + " vertices");
   Box3 box = bounding_box(in.vertices);
   if (box.valid()) offset_ = box.center().cast<double>();
-  pos_.resize(nv);
-  for (int i = 0; i < nv; ++i) pos_[i] = in.vertices[i].cast<double>() - offset_;
-  quad_.assign(nv, Quadric{});
-  weight_.assign(nv, 0.0);
+  vd_.resize(nv);
+  for (int i = 0; i < nv; ++i) vd_[i] = {Quadric{}, in.vertices[i].cast<double>() - offset_, 0.0};
   alive_.assign(nv, 1);
   locked_.assign(nv, 0);
   mark_.assign(nv, 0);
@@ -270,15 +270,15 @@ void Simplifier::load(const Mesh& in) {
     const Tri& t = tri_[f];
     for (int k = 0; k < 3; ++k) vf_.push_back(t[k], f);
     // Area-weighted plane quadric of the triangle.
-    const Vec3d n = (pos_[t[1]] - pos_[t[0]]).cross(pos_[t[2]] - pos_[t[0]]);
+    const Vec3d n = (vd_[t[1]].p - vd_[t[0]].p).cross(vd_[t[2]].p - vd_[t[0]].p);
     const double len = n.norm();
     if (len <= 0) continue;
     const Vec3d u = n / len;
-    const double d = -u.dot(pos_[t[0]]);
+    const double d = -u.dot(vd_[t[0]].p);
     const double w = 0.5 * len;
     for (int k = 0; k < 3; ++k) {
-      quad_[t[k]].add_plane(u, d, w);
-      weight_[t[k]] += w;
+      vd_[t[k]].q.add_plane(u, d, w);
+      vd_[t[k]].w += w;
     }
   }
   for (int i = 0; i < nv; ++i)
@@ -290,7 +290,7 @@ void Simplifier::load(const Mesh& in) {
 /// non-manifold or inconsistently oriented) and every vertex whose triangles do not form a
 /// single fan (pinched vertex).
 void Simplifier::lock_irregular_vertices() {
-  const int nv = static_cast<int>(pos_.size());
+  const int nv = static_cast<int>(vd_.size());
   std::vector<int> nb, fwd, bwd;
   for (int a = 0; a < nv; ++a) {
     if (!alive_[a]) continue;
@@ -337,12 +337,12 @@ void Simplifier::lock_irregular_vertices() {
 }
 
 void Simplifier::optimal_position(int a, int b, Vec3d& pos, double& cost) const {
-  Quadric q = quad_[a];
-  q += quad_[b];
+  Quadric q = vd_[a].q;
+  q += vd_[b].q;
   const Eigen::Matrix3d A = q.A();
   const Vec3d bv = q.b();
-  const Vec3d& pa = pos_[a];
-  const Vec3d& pb = pos_[b];
+  const Vec3d& pa = vd_[a].p;
+  const Vec3d& pb = vd_[b].p;
   const Vec3d d = pb - pa;
   const double tr = A.trace() / 3.0;
   bool solved = false;
@@ -448,7 +448,7 @@ bool Simplifier::geometry_ok(int a, int b, const Vec3d& p) {
       if (v == b && ha) continue;  // already seen around a
       Vec3d q[3], r[3];
       for (int k = 0; k < 3; ++k) {
-        q[k] = pos_[t[k]];
+        q[k] = vd_[t[k]].p;
         r[k] = (t[k] == a || t[k] == b) ? p : q[k];
       }
       const Vec3d n_old = (q[1] - q[0]).cross(q[2] - q[0]);
@@ -470,12 +470,12 @@ bool Simplifier::geometry_ok(int a, int b, const Vec3d& p) {
 }
 
 void Simplifier::collapse(int a, int b, const Vec3d& p) {
-  const double wa = std::max(weight_[a], 1e-30), wb = std::max(weight_[b], 1e-30);
+  const double wa = std::max(vd_[a].w, 1e-30), wb = std::max(vd_[b].w, 1e-30);
   if (!color_.empty()) color_[a] = static_cast<float>(wa / (wa + wb)) * color_[a] +
                                    static_cast<float>(wb / (wa + wb)) * color_[b];
-  pos_[a] = p;
-  quad_[a] += quad_[b];
-  weight_[a] += weight_[b];
+  vd_[a].p = p;
+  vd_[a].q += vd_[b].q;
+  vd_[a].w += vd_[b].w;
   alive_[b] = 0;
   int opp[2], n_opp = 0;
   vf_.reserve(a, vf_.size(a) + vf_.size(b));  // no move while b's list is read below
@@ -526,7 +526,7 @@ void Simplifier::collapse(int a, int b, const Vec3d& p) {
 
 void Simplifier::run(SimplifyStats* stats) {
   st_.input_triangles = static_cast<int>(tri_.size());
-  st_.input_vertices = static_cast<int>(pos_.size());
+  st_.input_vertices = static_cast<int>(vd_.size());
   const double max_err2 = opts_.max_error_m * opts_.max_error_m;
   for (int pass = 0; pass < 8 && live_tris_ > opts_.target_triangles; ++pass) {
     ++st_.passes;
@@ -567,7 +567,7 @@ void Simplifier::run(SimplifyStats* stats) {
         continue;
       }
       heap_.pop();
-      const double err2 = cost / std::max(weight_[a] + weight_[b], 1e-30);
+      const double err2 = cost / std::max(vd_[a].w + vd_[b].w, 1e-30);
       if (err2 > max_err2) { ++st_.rejected_error; continue; }
       if (!topology_ok(a, b)) {
         ++st_.rejected_topology;
@@ -593,7 +593,7 @@ void Simplifier::run(SimplifyStats* stats) {
 
 Mesh Simplifier::output(const Mesh& in) const {
   Mesh out;
-  std::vector<int> remap(pos_.size(), -1);
+  std::vector<int> remap(vd_.size(), -1);
   out.triangles.reserve(live_tris_);
   for (size_t f = 0; f < tri_.size(); ++f) {
     if (!tri_alive_[f]) continue;
@@ -602,7 +602,7 @@ Mesh Simplifier::output(const Mesh& in) const {
       int& r = remap[t[k]];
       if (r < 0) {
         r = static_cast<int>(out.vertices.size());
-        out.vertices.push_back((pos_[t[k]] + offset_).cast<float>());
+        out.vertices.push_back((vd_[t[k]].p + offset_).cast<float>());
         if (!color_.empty()) {
           const Eigen::Vector3f c = color_[t[k]].array().round().min(255.f).max(0.f);
           out.colors.push_back({static_cast<std::uint8_t>(c.x()), static_cast<std::uint8_t>(c.y()),

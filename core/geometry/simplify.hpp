@@ -5,15 +5,16 @@
 // Every vertex carries the sum of the (area-weighted) plane quadrics K_p = p p^T of the
 // input triangles around it; an edge (a, b) costs v^T (Q_a + Q_b) v at its optimal position v
 // (the minimiser of the quadric, or the best point on the segment when the quadric is
-// singular). Edges are collapsed cheapest first from a binary heap with lazy deletion
-// (per-vertex versions). Before each collapse the result is checked, and the collapse is
-// skipped when it would
+// singular). Edges are collapsed cheapest first from a 4-ary heap of half-edges with lazy
+// deletion (a popped entry whose cost has grown is re-queued; costs only grow as quadrics add
+// up). Before each collapse the result is checked, and the collapse is skipped (and retried
+// once its neighbourhood changes) when it would
 //   - break the link condition (Dey et al.: the one-rings of a and b share exactly the two
 //     opposite vertices, and (a, b, c, d) is not a tetrahedron) -> closed 2-manifold
 //     topology, connected components and genus are kept;
 //   - turn a triangle's normal by more than acos(min_normal_dot) (no flips, no fold-overs);
-//   - produce a degenerate or sliver triangle (quality below min_quality and worse than
-//     the triangle it replaces).
+//   - produce a degenerate or sliver triangle (the worst triangle around the edge falls below
+//     min_quality and below half the worst quality before the collapse).
 // Vertices on boundary or non-manifold edges of the input are never moved or removed, so
 // an open or non-manifold input keeps its boundary and its defects as they were.
 #include <cstddef>
@@ -39,7 +40,7 @@ struct SimplifyStats {
   long long rejected_topology = 0;  // link condition / tetrahedron / locked vertex
   long long rejected_geometry = 0;  // normal flip or sliver
   long long rejected_error = 0;     // above max_error_m
-  int passes = 0;                   // heap rebuilds (a rejected edge gets a new chance per pass)
+  int passes = 0;                   // heap builds (one, plus one more each time the heap ran dry)
   double max_error_m = 0;           // largest error of a collapse made
 };
 

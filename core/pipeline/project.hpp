@@ -34,6 +34,11 @@ struct ProjectSettings {
   double voxel_mm = 5.0;
   int grow_px = 6;
   int texture_size = 1024;
+  /// The initial hull uses the frames from frame 0 on while the table has turned at most this
+  /// much (degrees): few enough that the subject's small motion does not carve its limbs away,
+  /// many enough that the views surround it. 360 or more: every frame (the paper's choice).
+  double init_span_deg = 90;
+  int model_triangles = 40000;  // hull meshes are simplified (QEM) to this many triangles before skinning; 0 = keep
 };
 
 struct Project {

@@ -1,6 +1,7 @@
 #include "core/pipeline/reconstruct.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <functional>
@@ -11,6 +12,7 @@
 #include "core/body/skeleton_fit.hpp"
 #include "core/capture/capture.hpp"
 #include "core/geometry/ply_io.hpp"
+#include "core/geometry/simplify.hpp"
 #include "core/hull/visual_hull.hpp"
 #include "core/pipeline/evaluate.hpp"
 #include "core/pipeline/plot.hpp"
@@ -43,11 +45,13 @@ struct Stamps {
   fs::path file;
   json j = json::object();
   bool reuse = true;
+  mutable std::vector<std::string> reused;
   std::string get(const std::string& step) const { return j.value(step, ""); }
   bool fresh(const std::string& step, const std::string& stamp, const std::vector<fs::path>& outputs) const {
     if (!reuse || get(step) != stamp) return false;
     for (const auto& p : outputs)
       if (!fs::exists(p)) return false;
+    reused.push_back(step);
     return true;
   }
   void set(const std::string& step, const std::string& stamp) {
@@ -83,6 +87,36 @@ const char* step_name(Step s) {
   return "?";
 }
 
+/// The silhouettes of the frames from 0 on while the table has turned at most span_deg from
+/// frame 0 (at least two frames; every frame when span_deg >= 360).
+static silhouette::SilhouetteSet frame_window(const capture::Capture& cap, const silhouette::SilhouetteSet& all, double span_deg) {
+  if (span_deg >= 360 || all.frames.size() < 3) return all;
+  const Eigen::Matrix3d R0 = cap.frames.at(static_cast<size_t>(all.frames[0])).table_to_world.topLeftCorner<3, 3>();
+  std::vector<size_t> keep;
+  double turned = 0, prev = 0;
+  for (size_t i = 0; i < all.frames.size(); ++i) {
+    const Eigen::Matrix3d R = R0.transpose() * cap.frames.at(static_cast<size_t>(all.frames[i])).table_to_world.topLeftCorner<3, 3>();
+    const double a = std::atan2(R(1, 0), R(0, 0)) * 180.0 / M_PI;
+    if (i > 0) {
+      double d = a - prev;
+      while (d > 180) d -= 360;
+      while (d < -180) d += 360;
+      turned += std::abs(d);
+    }
+    prev = a;
+    if (turned > span_deg && keep.size() >= 2) break;
+    keep.push_back(i);
+  }
+  silhouette::SilhouetteSet out;
+  out.cameras = all.cameras;
+  out.sources = all.sources;
+  for (size_t i : keep) out.frames.push_back(all.frames[i]);
+  const size_t F = all.frames.size();
+  for (size_t c = 0; c < all.cameras.size(); ++c)
+    for (size_t i : keep) out.items.push_back(all.items[c * F + i]);
+  return out;
+}
+
 json reconstruct(const Project& project, const ReconstructOptions& options, const JobContext& ctx,
                  const SnapshotFn& on_snapshot) {
   const auto t_total = Clock::now();
@@ -94,7 +128,8 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   for (size_t t = 0; t < frames.size(); ++t) frames[t] = static_cast<int>(t);
   const int T = static_cast<int>(frames.size());
 
-  Stamps stamps{project.path("steps.json")};
+  Stamps stamps;
+  stamps.file = project.path("steps.json");
   stamps.reuse = options.reuse;
   if (options.reuse && fs::exists(stamps.file)) stamps.j = read_json(stamps.file);
   const std::string capture_stamp = hash_text(read_file(project.capture / "capture.json"));
@@ -129,12 +164,13 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   }
   const double sfs_seconds = since(t0);
   t0 = Clock::now();
-  const std::string init_stamp = hash_text(capture_stamp + "init" + std::to_string(S.voxel_mm) + std::to_string(S.grow_px));
+  const std::string init_stamp = hash_text(capture_stamp + "init" + std::to_string(S.voxel_mm) + std::to_string(S.grow_px) +
+                                           std::to_string(S.init_span_deg));
   geometry::Mesh initial;
   if (stamps.fresh("initial_hull", init_stamp, {project.path("initial_hull.ply")})) {
     initial = geometry::read_ply(project.path("initial_hull.ply"));
   } else {
-    initial = hull::extract({hull::capture_piece(cap, grown)}, hopt, ctx);
+    initial = hull::extract({hull::capture_piece(cap, frame_window(cap, grown, S.init_span_deg))}, hopt, ctx);
     geometry::write_ply(project.path("initial_hull.ply"), initial);
     stamps.set("initial_hull", init_stamp);
   }
@@ -172,7 +208,18 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
 
   // ---- Skin: bone heat in the fitted pose, rest vertices by the inverse of Eq. 2 ----------
   t0 = Clock::now();
-  auto skin = [&](const geometry::Mesh& posed, const Eigen::VectorXd& theta, json* warnings) {
+  // Hull meshes (marching tetrahedra at the voxel size) have hundreds of thousands of small
+  // triangles; the model is simplified (QEM, topology kept) before skinning so that bone heat,
+  // tracking and export work on a body-sized mesh.
+  auto simplified = [&](const geometry::Mesh& m) {
+    if (S.model_triangles <= 0 || static_cast<int>(m.triangles.size()) <= S.model_triangles) return m;
+    geometry::SimplifyOptions so;
+    so.target_triangles = S.model_triangles;
+    so.max_error_m = 0.5 * S.voxel_mm / 1000.0;
+    return geometry::simplify(m, so);
+  };
+  auto skin = [&](const geometry::Mesh& posed_hull, const Eigen::VectorXd& theta, json* warnings) {
+    const geometry::Mesh posed = simplified(posed_hull);
     body::SkinnedModel m;
     m.skeleton = placed.skeleton;
     const body::BoneHeatResult heat = body::bone_heat_weights(posed, m.skeleton, theta, {}, &ctx);
@@ -189,7 +236,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
     return m;
   };
   body::SkinnedModel model;
-  const std::string skin_stamp = hash_text(fit_stamp + init_stamp + "skin");
+  const std::string skin_stamp = hash_text(fit_stamp + init_stamp + "skin" + std::to_string(S.model_triangles));
   const fs::path iter0 = project.iteration_dir(0);
   if (stamps.fresh("skin", skin_stamp, {iter0 / "rest.ply", iter0 / "weights.json"})) {
     model = load_skinned_model(iter0);
@@ -250,7 +297,15 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
       // Refine: union of per-bone hulls in each bone's frame (Eq. 7), meshed at frame 0.
       tt0 = Clock::now();
       ctx.report(base + 0.8 / S.iterations, "refine", "iteration " + std::to_string(k));
-      const auto pieces = refine::bone_pieces(model, poses, cap, sils);
+      // Early refinements carve with slightly grown silhouettes (from grow_px down to none at
+      // the last iteration): the motion is only roughly tracked yet, and a limb carved away by
+      // a tracking error could not be tracked (nor grown back) later.
+      const double refine_grow = S.iterations > 1 ? S.grow_px * static_cast<double>(S.iterations - k) / (S.iterations - 1) : 0.0;
+      silhouette::SilhouetteSet refine_sils = sils;
+      if (refine_grow > 0.25)
+        for (auto& s : refine_sils.items) s = std::make_shared<const silhouette::Silhouette>(s->grown(static_cast<float>(refine_grow)));
+      it_timing["refine_grow_px"] = refine_grow;
+      const auto pieces = refine::bone_pieces(model, poses, cap, refine_sils);
       const geometry::Mesh refined = hull::extract(pieces, hopt, ctx);
       model = skin(refined, poses[0], nullptr);
       it_timing["refine"] = since(tt0);
@@ -306,6 +361,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   report["model"] = topology_json(final_mesh);
   timing["total"] = since(t_total);
   report["timing_s"] = timing;
+  report["reused_steps"] = stamps.reused;
   write_json_atomic(project.path("report.json"), report);
   write_report_plots(project, report);
   ctx.report(1.0, "done", "");

@@ -48,6 +48,17 @@ std::vector<hull::Piece> bone_pieces(const body::SkinnedModel& model, const std:
     hull::Piece p;
     p.name = s.bones[static_cast<size_t>(b)].name;
     p.box = boxes[static_cast<size_t>(b)];
+    if (opt.segment_radius_m > 0) {
+      bool leaf = true;
+      for (const auto& o : s.bones)
+        if (o.parent == b) leaf = false;
+      const Eigen::Vector3f tip = (s.bones[static_cast<size_t>(b)].tip * (leaf ? opt.leaf_extension : 1.0)).cast<float>();
+      const Eigen::Vector3f r = Eigen::Vector3f::Constant(static_cast<float>(opt.segment_radius_m));
+      for (const Eigen::Vector3f& q : {Eigen::Vector3f(Eigen::Vector3f::Zero()), tip}) {
+        p.box.extend(q - r);
+        p.box.extend(q + r);
+      }
+    }
     const Eigen::Vector3f m = Eigen::Vector3f::Constant(static_cast<float>(opt.box_margin_m));
     p.box.lo -= m;
     p.box.hi += m;

@@ -19,6 +19,11 @@ struct RefineOptions {
   double tau = 0.05;           // weight threshold of the bone boxes (paper: 0.05)
   double box_margin_m = 0.01;  // boxes grown by this much (the previous geometry is approximate)
   int min_vertices = 20;       // bones with fewer vertices above τ get no piece of their own
+  /// Each box also covers the bone itself, from its joint to its tip (leaf bones: the tip pushed
+  /// out by leaf_extension, for the hand beyond the wrist), grown by segment_radius_m, so a limb
+  /// the previous model lost (carved away by motion) can grow back once it is tracked.
+  double segment_radius_m = 0.06;
+  double leaf_extension = 1.8;
 };
 
 /// One hull piece per bone that has enough vertices of weight >= τ (bone frame, its views over

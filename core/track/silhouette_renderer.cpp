@@ -1,5 +1,9 @@
 #include "core/track/silhouette_renderer.hpp"
 
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <future>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -40,38 +44,55 @@ class CpuRenderer final : public SilhouetteRenderer {
   bool front_only_ = false;
 };
 
-// One GL context per rendering thread (contexts are never shared across threads). Each is
-// released after every render so that the renderer's destructor can make it current to free it.
+// One GL context on one thread of the renderer's own: every EGL/GL call runs there, so worker
+// threads of the tracker (TBB) never touch EGL (Mesa keeps per-thread EGL state that must not
+// outlive the contexts it refers to). render() hands the job to that thread and waits; the GPU
+// (or llvmpipe's own threads) does the parallel work. The context and every GL object are
+// created and destroyed on the render thread.
 class GlRenderer final : public SilhouetteRenderer {
  public:
   explicit GlRenderer(const geometry::Mesh& m) : topology_(m) {
     topology_.normals.clear();
     topology_.colors.clear();
     topology_.uvs.clear();
-    state_for_this_thread();  // fails here, not in a worker, when there is no GL
+    thread_ = std::thread([this] { loop(); });
+    // Fails here, not in a worker, when there is no GL.
+    run([this] {
+      state_.ctx = render::create_headless_context();
+      state_.renderer = std::make_unique<render::CameraRenderer>();
+      state_.mesh = std::make_unique<render::GpuMesh>(topology_);
+    });
   }
   ~GlRenderer() override {
-    for (auto& [id, s] : states_) {
-      s->ctx->make_current();
-      s->fbs.clear();
-      s->mesh.reset();
-      s->renderer.reset();
-      s->ctx->release_current();
+    try {
+      run([this] {
+        state_.fbs.clear();
+        state_.mesh.reset();
+        state_.renderer.reset();
+        state_.ctx.reset();
+      });
+    } catch (...) {
     }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      quit_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
   }
   RenderBackend backend() const override { return RenderBackend::kGl; }
   void render(const std::vector<geometry::Vec3f>& posed, const capture::Camera& cam,
               const Eigen::Matrix4d& camera_from_mesh, MaskBuffer& out, ProjectedMesh* projected) const override {
     if (projected) project_vertices(capture::Projector(cam, camera_from_mesh), posed, *projected);
-    State& s = state_for_this_thread();
-    s.ctx->make_current();
-    s.mesh->update_positions(posed);
-    auto& fb = s.fbs[{cam.width, cam.height}];
-    if (!fb) fb = std::make_unique<render::Framebuffer>(cam.width, cam.height, 0);
-    fb->clear();
-    s.renderer->draw(*s.mesh, cam, camera_from_mesh, render::ShadeMode::kSilhouette, nullptr, 0.01f, 100.f);
-    out.mask = fb->read_mask();
-    s.ctx->release_current();
+    run([&] {
+      State& s = state_;
+      s.mesh->update_positions(posed);
+      auto& fb = s.fbs[{cam.width, cam.height}];
+      if (!fb) fb = std::make_unique<render::Framebuffer>(cam.width, cam.height, 0);
+      fb->clear();
+      s.renderer->draw(*s.mesh, cam, camera_from_mesh, render::ShadeMode::kSilhouette, nullptr, 0.01f, 100.f);
+      out.mask = fb->read_mask();
+    });
     out.box = nonzero_box(out.mask);
   }
 
@@ -82,22 +103,46 @@ class GlRenderer final : public SilhouetteRenderer {
     std::unique_ptr<render::GpuMesh> mesh;
     std::map<std::pair<int, int>, std::unique_ptr<render::Framebuffer>> fbs;
   };
-  State& state_for_this_thread() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    auto& s = states_[std::this_thread::get_id()];
-    if (!s) {
-      auto n = std::make_unique<State>();
-      n->ctx = render::create_headless_context();
-      n->renderer = std::make_unique<render::CameraRenderer>();
-      n->mesh = std::make_unique<render::GpuMesh>(topology_);
-      n->ctx->release_current();
-      s = std::move(n);
+  struct Job {
+    std::function<void()> fn;
+    std::promise<void> done;
+  };
+  /// Runs fn on the render thread and waits for it; its exception is rethrown here.
+  void run(std::function<void()> fn) const {
+    Job job{std::move(fn), {}};
+    std::future<void> f = job.done.get_future();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      queue_.push_back(&job);
     }
-    return *s;
+    cv_.notify_all();
+    f.get();
+  }
+  void loop() {
+    for (;;) {
+      Job* job = nullptr;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        cv_.wait(lock, [this] { return quit_ || !queue_.empty(); });
+        if (queue_.empty()) return;
+        job = queue_.front();
+        queue_.pop_front();
+      }
+      try {
+        job->fn();
+        job->done.set_value();
+      } catch (...) {
+        job->done.set_exception(std::current_exception());
+      }
+    }
   }
   geometry::Mesh topology_;
+  mutable State state_;  // used on the render thread only
   mutable std::mutex mutex_;
-  mutable std::map<std::thread::id, std::unique_ptr<State>> states_;
+  mutable std::condition_variable cv_;
+  mutable std::deque<Job*> queue_;
+  bool quit_ = false;
+  std::thread thread_;
 };
 
 }  // namespace

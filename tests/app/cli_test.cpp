@@ -1,0 +1,120 @@
+// End-to-end tests of the command line: exit status, one-line errors, JSON output, the pipeline.
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/test_support.hpp"
+
+namespace {
+
+struct CliRun {
+  int status = -1;
+  std::string out;  // stdout and stderr together
+};
+
+CliRun run(const std::string& args) {
+  const std::string cmd = std::string(TT_TURNTABLE_EXE) + " " + args + " 2>&1";
+  CliRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+// One small synthetic capture shared by the tests of this file (built once).
+const tt::test::fs::path& small_capture() {
+  static tt::test::TempDir dir;
+  static const tt::test::fs::path cap = [] {
+    const auto p = dir.path() / "cap";
+    const CliRun r = run("synth --out " + p.string() + " --frames 8 --step 45 --size 320x240 --quiet");
+    EXPECT_EQ(r.status, 0) << r.out;
+    return p;
+  }();
+  return cap;
+}
+
+}  // namespace
+
+TEST(Cli, HelpForEverySubcommand) {
+  for (const char* sub : {"check", "synth", "segment", "hull", "track", "reconstruct", "eval", "export", "demo", "studio",
+                          "bench", "make-skeleton"}) {
+    const CliRun r = run(std::string(sub) + " --help");
+    EXPECT_EQ(r.status, 0) << sub << ": " << r.out;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub;
+  }
+  EXPECT_EQ(run("no-such-command").status, 2);
+  EXPECT_EQ(run("").status, 2);
+}
+
+TEST(Cli, CheckSummarisesAndRejectsBadInput) {
+  const auto& cap = small_capture();
+  CliRun r = run("check " + cap.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("frames: 8"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("holdout"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("step 45.00 deg"), std::string::npos) << r.out;
+  r = run("check --json " + cap.string());
+  ASSERT_EQ(r.status, 0);
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["frames"], 8);
+  EXPECT_EQ(j["cameras"].size(), 3u);
+
+  tt::test::TempDir bad;
+  std::ofstream(bad / "capture.json") << "{ not json";
+  r = run("check " + bad.path().string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("malformed JSON"), std::string::npos) << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+  EXPECT_EQ(run("check /no/such/folder").status, 2);
+}
+
+TEST(Cli, ReconstructEndToEndOnSmallCapture) {
+  const auto& cap = small_capture();
+  tt::test::TempDir d;
+  const auto proj = d.path() / "proj";
+  const CliRun r = run("reconstruct " + cap.string() + " --out " + proj.string() +
+                    " --iterations 1 --voxel-mm 12 --texture-size 256 --json --quiet");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto rep = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  for (const char* k : {"heldout_jaccard", "ground_truth", "energy", "timing_s", "model"}) EXPECT_TRUE(rep.contains(k)) << k;
+  EXPECT_TRUE(rep["heldout_jaccard"]["sfs"].is_number());
+  EXPECT_TRUE(rep["heldout_jaccard"]["refined"].is_number());
+  EXPECT_EQ(rep["heldout_jaccard"]["per_frame"]["refined"].size(), 8u);
+  EXPECT_EQ(rep["energy"]["per_iteration"].size(), 1u);
+  EXPECT_TRUE(rep["model"]["closed"].get<bool>());
+  EXPECT_TRUE(rep["model"]["manifold"].get<bool>());
+  EXPECT_EQ(rep["model"]["components"], 1);
+  EXPECT_GT(rep["heldout_jaccard"]["refined"].get<double>(), 0.5);
+  for (const char* f : {"report.json", "model.ply", "model.glb", "initial_hull.ply", "skeleton.json", "iter_01/poses.json",
+                        "plots/energy.png", "plots/heldout_jaccard.png", "distance_to_gt.ply"})
+    EXPECT_TRUE(tt::test::fs::exists(proj / f)) << f;
+  std::printf("small capture: held-out Jaccard SFS %.3f refined %.3f, gt->model mean SFS %.1f mm refined %.1f mm\n",
+              rep["heldout_jaccard"]["sfs"].get<double>(), rep["heldout_jaccard"]["refined"].get<double>(),
+              rep["ground_truth"]["distance_mm"]["sfs"]["gt_to_model"]["mean"].get<double>(),
+              rep["ground_truth"]["distance_mm"]["refined"]["gt_to_model"]["mean"].get<double>());
+  // Rerunning with the same inputs reuses every finished step.
+  const CliRun again = run("reconstruct " + cap.string() + " --out " + proj.string() +
+                        " --iterations 1 --voxel-mm 12 --texture-size 256 --json --quiet");
+  ASSERT_EQ(again.status, 0) << again.out;
+  const auto rep2 = nlohmann::json::parse(again.out.substr(again.out.find('{')));
+  const auto reused = rep2["reused_steps"].get<std::vector<std::string>>();
+  for (const char* step : {"sfs", "initial_hull", "fit", "skin", "iter_1"})
+    EXPECT_NE(std::find(reused.begin(), reused.end(), step), reused.end()) << step;
+  // eval on the project and on a mesh
+  const CliRun ev = run("eval " + proj.string() + " " + cap.string());
+  ASSERT_EQ(ev.status, 0) << ev.out;
+  EXPECT_TRUE(nlohmann::json::parse(ev.out)["heldout_jaccard"]["refined"].is_number());
+  const CliRun em = run("eval " + (proj / "sfs_hull.ply").string() + " " + cap.string());
+  ASSERT_EQ(em.status, 0) << em.out;
+  EXPECT_TRUE(nlohmann::json::parse(em.out)["heldout_jaccard"]["mesh"].is_number());
+}
