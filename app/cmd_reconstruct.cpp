@@ -9,7 +9,7 @@ namespace {
 struct Args {
   std::string capture, out, optimizer = "fast", skeleton, backend = "cpu";
   int iterations = 4, texture_size = 1024, grow_px = 6, model_triangles = 40000;
-  double init_span_deg = 90;
+  double init_span_deg = 90, refine_grow_px = 6;
   double voxel_mm = 5.0;
   bool no_texture = false, no_reuse = false, json = false, quiet = false;
 };
@@ -27,6 +27,7 @@ tt::app::Registrar reg(
       sub.add_option("--voxel-mm", a->voxel_mm, "Hull voxel size in millimetres")->check(CLI::Range(0.5, 50.0))->capture_default_str();
       sub.add_option("--grow-px", a->grow_px, "Growth of the silhouettes for the initial hull (paper: 5-6)")->check(CLI::Range(0, 50))->capture_default_str();
       sub.add_option("--init-span-deg", a->init_span_deg, "The initial hull uses the frames from 0 on within this much table rotation (360: all frames)")->check(CLI::Range(1.0, 100000.0))->capture_default_str();
+      sub.add_option("--refine-grow-px", a->refine_grow_px, "Silhouette growth of the first refinement, shrinking to none at the last")->check(CLI::Range(0.0, 50.0))->capture_default_str();
       sub.add_option("--model-triangles", a->model_triangles, "Hull meshes are simplified to this many triangles before skinning (0: keep all)")->check(CLI::Range(0, 10000000))->capture_default_str();
       sub.add_option("--texture-size", a->texture_size, "Texture atlas size in pixels")->check(CLI::Range(64, 8192))->capture_default_str();
       sub.add_option("--backend", a->backend, "Silhouette renderer for tracking: cpu | gl")->check(CLI::IsMember({"cpu", "gl"}))->capture_default_str();
@@ -43,6 +44,7 @@ tt::app::Registrar reg(
         s.texture_size = a->texture_size;
         s.model_triangles = a->model_triangles;
         s.init_span_deg = a->init_span_deg;
+        s.refine_grow_px = a->refine_grow_px;
         const auto dir = a->out.empty() ? tt::pipeline::default_project_dir(a->capture) : std::filesystem::path(a->out);
         const auto project = tt::pipeline::create_project(dir, a->capture, s);
         tt::pipeline::ReconstructOptions o;

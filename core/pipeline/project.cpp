@@ -19,7 +19,7 @@ fs::path Project::iteration_dir(int k) const {
 namespace {
 json settings_json(const ProjectSettings& s) {
   return {{"iterations", s.iterations}, {"optimizer", s.optimizer}, {"voxel_mm", s.voxel_mm},
-          {"grow_px", s.grow_px}, {"texture_size", s.texture_size}, {"model_triangles", s.model_triangles}, {"init_span_deg", s.init_span_deg}};
+          {"grow_px", s.grow_px}, {"texture_size", s.texture_size}, {"model_triangles", s.model_triangles}, {"init_span_deg", s.init_span_deg}, {"init_coverage", s.init_coverage}, {"refine_grow_px", s.refine_grow_px}};
 }
 ProjectSettings settings_from(const json& j) {
   ProjectSettings s;
@@ -30,6 +30,8 @@ ProjectSettings settings_from(const json& j) {
   s.texture_size = j.value("texture_size", s.texture_size);
   s.model_triangles = j.value("model_triangles", s.model_triangles);
   s.init_span_deg = j.value("init_span_deg", s.init_span_deg);
+  s.init_coverage = j.value("init_coverage", s.init_coverage);
+  s.refine_grow_px = j.value("refine_grow_px", s.refine_grow_px);
   return s;
 }
 }  // namespace

@@ -36,8 +36,15 @@ struct ProjectSettings {
   int texture_size = 1024;
   /// The initial hull uses the frames from frame 0 on while the table has turned at most this
   /// much (degrees): few enough that the subject's small motion does not carve its limbs away,
-  /// many enough that the views surround it. 360 or more: every frame (the paper's choice).
+  /// many enough that the views surround it. 360 or more: every frame (the paper's choice)...
   double init_span_deg = 90;
+  /// ... unless a wider window (360, then 180 degrees) gives a rigid hull that covers at least
+  /// this share of its frames' silhouette pixels (the subject kept still enough there).
+  double init_coverage = 0.985;
+  /// Where the subject moved (the initial hull needed a narrower window of frames), refinement
+  /// carves with silhouettes grown by this much at the first iteration, shrinking linearly to
+  /// none at the last.
+  double refine_grow_px = 6;
   int model_triangles = 40000;  // hull meshes are simplified (QEM) to this many triangles before skinning; 0 = keep
 };
 

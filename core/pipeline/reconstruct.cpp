@@ -1,5 +1,6 @@
 #include "core/pipeline/reconstruct.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +20,7 @@
 #include "core/pipeline/stages.hpp"
 #include "core/refine/bone_pieces.hpp"
 #include "core/silhouette/capture_silhouettes.hpp"
+#include "core/track/silhouette_renderer.hpp"
 #include "core/track/tracker.hpp"
 #include "core/util/error.hpp"
 #include "core/util/file_io.hpp"
@@ -117,6 +119,26 @@ static silhouette::SilhouetteSet frame_window(const capture::Capture& cap, const
   return out;
 }
 
+/// Share of the silhouette pixels of `frames_of` (every camera of `sils`) that the mesh, held
+/// rigid in the table frame, covers: 1 for a still subject, lower where it moved.
+static double rigid_coverage(const capture::Capture& cap, const silhouette::SilhouetteSet& sils,
+                             const silhouette::SilhouetteSet& frames_of, const geometry::Mesh& mesh) {
+  const auto renderer = track::make_silhouette_renderer(track::RenderBackend::kCpu, mesh);
+  double inside = 0, total = 0;
+  track::MaskBuffer buf;
+  for (int c : frames_of.cameras)
+    for (int t : frames_of.frames) {
+      const capture::Camera& cam = cap.cameras[static_cast<size_t>(c)];
+      renderer->render(mesh.vertices, cam, cap.camera_from_table(c, t), buf, nullptr);
+      const cv::Mat sil = sils.at(c, t)->mask();
+      cv::Mat both;
+      cv::bitwise_and(sil, buf.mask, both);
+      inside += cv::countNonZero(both);
+      total += cv::countNonZero(sil);
+    }
+  return total > 0 ? inside / total : 0.0;
+}
+
 json reconstruct(const Project& project, const ReconstructOptions& options, const JobContext& ctx,
                  const SnapshotFn& on_snapshot) {
   const auto t_total = Clock::now();
@@ -165,16 +187,44 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   const double sfs_seconds = since(t0);
   t0 = Clock::now();
   const std::string init_stamp = hash_text(capture_stamp + "init" + std::to_string(S.voxel_mm) + std::to_string(S.grow_px) +
-                                           std::to_string(S.init_span_deg));
+                                           std::to_string(S.init_span_deg) + std::to_string(S.init_coverage));
   geometry::Mesh initial;
-  if (stamps.fresh("initial_hull", init_stamp, {project.path("initial_hull.ply")})) {
+  if (stamps.fresh("initial_hull", init_stamp, {project.path("initial_hull.ply"), project.path("initial_hull.json")})) {
     initial = geometry::read_ply(project.path("initial_hull.ply"));
   } else {
-    initial = hull::extract({hull::capture_piece(cap, frame_window(cap, grown, S.init_span_deg))}, hopt, ctx);
+    // The widest window of frames (360, 180, then init_span_deg of table rotation) whose rigid
+    // hull still explains the window's own silhouettes (covers >= init_coverage of their pixels):
+    // every frame for a still subject (the paper's choice), fewer where motion would carve
+    // limbs away.
+    hull::Options coarse = hopt;
+    coarse.voxel_m = std::max(hopt.voxel_m, 0.01);
+    std::vector<double> spans = {360.0, 180.0};
+    spans.erase(std::remove_if(spans.begin(), spans.end(), [&](double x) { return x <= S.init_span_deg; }), spans.end());
+    spans.push_back(S.init_span_deg);
+    double chosen = spans.back();
+    json tried = json::array();
+    for (size_t i = 0; i + 1 < spans.size(); ++i) {
+      const silhouette::SilhouetteSet w = frame_window(cap, grown, spans[i]);
+      const geometry::Mesh h = hull::extract({hull::capture_piece(cap, w)}, coarse, ctx);
+      const double cov = rigid_coverage(cap, sils, w, h);
+      tried.push_back({{"span_deg", spans[i]}, {"frames", w.frames.size()}, {"coverage", cov}});
+      if (cov >= S.init_coverage) {
+        chosen = spans[i];
+        break;
+      }
+    }
+    const silhouette::SilhouetteSet window = frame_window(cap, grown, chosen);
+    initial = hull::extract({hull::capture_piece(cap, window)}, hopt, ctx);
+    write_json_atomic(project.path("initial_hull.json"), {{"span_deg", chosen}, {"frames", window.frames}, {"tried", tried}});
     geometry::write_ply(project.path("initial_hull.ply"), initial);
     stamps.set("initial_hull", init_stamp);
   }
   timing["initial_hull"] = since(t0);
+  report["initial_hull"] = read_json(project.path("initial_hull.json"));
+  // Motion compensation is needed where the rigid hull of every frame did not explain the
+  // silhouettes; only then do early refinements carve with grown silhouettes.
+  const bool moved = report["initial_hull"].value("span_deg", 360.0) < 360.0;
+  report["initial_hull"]["subject_moved"] = moved;
   timing["sfs_hull"] = sfs_seconds;
 
   // ---- Skeleton: the operator's placement, a given file, or the automatic fit -------------
@@ -271,7 +321,8 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   for (int k = 1; k <= S.iterations; ++k) {
     ctx.check_stop();
     const fs::path dir = project.iteration_dir(k);
-    const std::string stamp = hash_text(prev_stamp + "iter" + std::to_string(k) + S.optimizer + options.backend);
+    const std::string stamp = hash_text(prev_stamp + "iter" + std::to_string(k) + S.optimizer + options.backend +
+                                         std::to_string(S.refine_grow_px));
     json it_timing;
     if (stamps.fresh("iter_" + std::to_string(k), stamp, {dir / "poses.json", dir / "rest.ply", dir / "energy.json"})) {
       poses = load_poses(dir / "poses.json", placed.skeleton);
@@ -297,10 +348,12 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
       // Refine: union of per-bone hulls in each bone's frame (Eq. 7), meshed at frame 0.
       tt0 = Clock::now();
       ctx.report(base + 0.8 / S.iterations, "refine", "iteration " + std::to_string(k));
-      // Early refinements carve with slightly grown silhouettes (from grow_px down to none at
-      // the last iteration): the motion is only roughly tracked yet, and a limb carved away by
-      // a tracking error could not be tracked (nor grown back) later.
-      const double refine_grow = S.iterations > 1 ? S.grow_px * static_cast<double>(S.iterations - k) / (S.iterations - 1) : 0.0;
+      // Where the subject moved, early refinements carve with slightly grown silhouettes (from
+      // refine_grow_px down to none at the last iteration): the motion is only roughly tracked
+      // yet, and a limb carved away by a tracking error could not be tracked (nor grown back)
+      // later. A still subject is carved exactly from the start (growth would only let the
+      // tracker drift on a fat model).
+      const double refine_grow = moved && S.iterations > 1 ? S.refine_grow_px * static_cast<double>(S.iterations - k) / (S.iterations - 1) : 0.0;
       silhouette::SilhouetteSet refine_sils = sils;
       if (refine_grow > 0.25)
         for (auto& s : refine_sils.items) s = std::make_shared<const silhouette::Silhouette>(s->grown(static_cast<float>(refine_grow)));
