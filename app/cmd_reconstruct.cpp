@@ -26,8 +26,8 @@ tt::app::Registrar reg(
       sub.add_option("--skeleton", a->skeleton, "A placed skeleton (skeleton.json as the studio saves it) instead of the automatic fit");
       sub.add_option("--voxel-mm", a->voxel_mm, "Hull voxel size in millimetres")->check(CLI::Range(0.5, 50.0))->capture_default_str();
       sub.add_option("--grow-px", a->grow_px, "Growth of the silhouettes for the initial hull (paper: 5-6)")->check(CLI::Range(0, 50))->capture_default_str();
-      sub.add_option("--init-span-deg", a->init_span_deg, "The initial hull uses the frames from 0 on within this much table rotation (360: all frames)")->check(CLI::Range(1.0, 100000.0))->capture_default_str();
-      sub.add_option("--refine-grow-px", a->refine_grow_px, "Silhouette growth of the first refinement, shrinking to none at the last")->check(CLI::Range(0.0, 50.0))->capture_default_str();
+      sub.add_option("--init-span-deg", a->init_span_deg, "Initial hull: every frame when its rigid hull covers the silhouettes (a still subject), else 180 degrees of turn, else this many")->check(CLI::Range(1.0, 100000.0))->capture_default_str();
+      sub.add_option("--refine-grow-px", a->refine_grow_px, "Where the subject moved: silhouette growth of the first refinement, shrinking to none at the last")->check(CLI::Range(0.0, 50.0))->capture_default_str();
       sub.add_option("--model-triangles", a->model_triangles, "Hull meshes are simplified to this many triangles before skinning (0: keep all)")->check(CLI::Range(0, 10000000))->capture_default_str();
       sub.add_option("--texture-size", a->texture_size, "Texture atlas size in pixels")->check(CLI::Range(64, 8192))->capture_default_str();
       sub.add_option("--backend", a->backend, "Silhouette renderer for tracking: cpu | gl")->check(CLI::IsMember({"cpu", "gl"}))->capture_default_str();

@@ -392,6 +392,13 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   else if (report.contains("energy_initial_cached")) energy["initial"] = report["energy_initial_cached"];
   report.erase("energy_initial_cached");
   energy["per_iteration"] = per_iteration;
+  {
+    // E_sil of each frame (Eq. 4 restricted to the frame) for the final model at its tracked pose.
+    const track::TrackProblem final_problem(model, tin, topt.weights, topt.backend);
+    std::vector<double> sil_per_frame(static_cast<size_t>(T));
+    for (int t = 0; t < T; ++t) sil_per_frame[static_cast<size_t>(t)] = final_problem.sil_energy(t, poses[static_cast<size_t>(t)]);
+    energy["sil_per_frame"] = sil_per_frame;
+  }
   energy["units"] = "sil: XOR pixels / image area summed over images (Eq. 4); kin: see track/track_problem.hpp; smooth: degrees^2";
   report["energy"] = energy;
 

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/export/validator.hpp"
 #include "tests/test_support.hpp"
 
 namespace {
@@ -102,6 +103,19 @@ TEST(Cli, ReconstructEndToEndOnSmallCapture) {
               rep["heldout_jaccard"]["sfs"].get<double>(), rep["heldout_jaccard"]["refined"].get<double>(),
               rep["ground_truth"]["distance_mm"]["sfs"]["gt_to_model"]["mean"].get<double>(),
               rep["ground_truth"]["distance_mm"]["refined"]["gt_to_model"]["mean"].get<double>());
+  // The pipeline's glTF passes the Khronos validator (when Node.js and the module are present).
+  {
+    nlohmann::json v;
+    std::string why;
+    if (tt::test::run_gltf_validator(proj / "model.glb", v, why)) {
+      EXPECT_EQ(v["errors"], 0) << v.dump();
+      EXPECT_EQ(v["warnings"], 0) << v.dump();
+      std::printf("glTF validator on the reconstructed model.glb: %d errors, %d warnings\n", v["errors"].get<int>(),
+                  v["warnings"].get<int>());
+    } else {
+      std::printf("glTF validator skipped: %s\n", why.c_str());
+    }
+  }
   // Rerunning with the same inputs reuses every finished step.
   const CliRun again = run("reconstruct " + cap.string() + " --out " + proj.string() +
                         " --iterations 1 --voxel-mm 12 --texture-size 256 --json --quiet");
