@@ -198,7 +198,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
     // limbs away.
     hull::Options coarse = hopt;
     coarse.voxel_m = std::max(hopt.voxel_m, 0.01);
-    std::vector<double> spans = {360.0, 180.0};
+    std::vector<double> spans = {360.0, 180.0, 90.0};
     spans.erase(std::remove_if(spans.begin(), spans.end(), [&](double x) { return x <= S.init_span_deg; }), spans.end());
     spans.push_back(S.init_span_deg);
     double chosen = spans.back();
@@ -381,6 +381,31 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
     prev_stamp = stamp;
   }
   timing["iterations"] = timing_iter;
+  // The last refinement changed the model after its poses were tracked: one more tracking pass
+  // poses the final model itself (its poses are the ones exported and evaluated).
+  json final_energy;
+  if (S.iterations > 0) {
+    ctx.check_stop();
+    const auto tt0 = Clock::now();
+    const std::string stamp = hash_text(prev_stamp + "final_track");
+    if (stamps.fresh("final_track", stamp, {project.path("final/poses.json"), project.path("final/energy.json")})) {
+      poses = load_poses(project.path("final/poses.json"), placed.skeleton);
+      final_energy = read_json(project.path("final/energy.json")).at("after_track");
+    } else {
+      JobContext sub = ctx;
+      sub.on_progress = [&](const ProgressInfo& p) { ctx.report(0.9 + 0.05 * p.fraction, "track", "final model: " + p.message); };
+      const track::TrackResult tr = track::track(model, tin, poses, topt, sub);
+      poses = tr.poses;
+      final_energy = terms_json(tr.final);
+      save_poses(project.path("final/poses.json"), model.skeleton, poses);
+      write_json_atomic(project.path("final/energy.json"), {{"initial", terms_json(tr.initial)}, {"after_track", final_energy}});
+      stamps.set("final_track", stamp);
+    }
+    timing["final_track"] = since(tt0);
+    if (on_snapshot)
+      on_snapshot({"track", S.iterations + 1, std::make_shared<const body::SkinnedModel>(model),
+                   std::make_shared<const std::vector<Eigen::VectorXd>>(poses)});
+  }
   save_skinned_model(project.path("final"), model);
   save_poses(project.path("final/poses.json"), model.skeleton, poses);
   const geometry::Mesh final_mesh = body::pose_mesh(model, poses[0]);
@@ -392,6 +417,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   else if (report.contains("energy_initial_cached")) energy["initial"] = report["energy_initial_cached"];
   report.erase("energy_initial_cached");
   energy["per_iteration"] = per_iteration;
+  if (!final_energy.is_null()) energy["final"] = final_energy;  // the final model tracked once more
   {
     // E_sil of each frame (Eq. 4 restricted to the frame) for the final model at its tracked pose.
     const track::TrackProblem final_problem(model, tin, topt.weights, topt.backend);
