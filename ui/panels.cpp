@@ -211,7 +211,7 @@ void Studio::draw_plots_panel() {
     }
     const float pad = 0.05f * (*hi - *lo) + 1e-9f;
     ImGui::PlotLines(("##" + s->path).c_str(), s->values.data(), static_cast<int>(s->values.size()), 0, nullptr, *lo - pad,
-                     *hi + pad, ImVec2(-1, plot_h));
+                     *hi + pad, ImVec2(std::max(40.f, ImGui::GetContentRegionAvail().x), plot_h));
   };
   const auto first = [&](std::initializer_list<std::vector<std::string>> tries) -> const Series* {
     for (const auto& t : tries)

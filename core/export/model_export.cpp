@@ -60,6 +60,8 @@ ModelExportReport export_model(const body::SkinnedModel& model, const std::vecto
     export_mesh(texture::atlas_mesh(shape, atlas), out, tex);
   }
   rep.write_seconds = since(t0);
+  rep.atlas = atlas;
+  rep.texture = tex;
   if (job) job->report(1.0, "export", "wrote " + out.string());
   return rep;
 }

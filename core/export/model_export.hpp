@@ -31,6 +31,8 @@ struct ModelExportReport {
   double seen_fraction = 0;       // of the surface texels
   double atlas_seconds = 0, bake_seconds = 0, write_seconds = 0;
   GltfStats gltf;                 // for .glb
+  texture::UvAtlas atlas;         // the atlas and texture that were written (for the studio)
+  cv::Mat texture;                // BGR; empty without a capture
 };
 
 /// Throws tt::InputError for an unknown extension or inconsistent inputs; `cap` may be null.
