@@ -192,7 +192,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   if (stamps.fresh("initial_hull", init_stamp, {project.path("initial_hull.ply"), project.path("initial_hull.json")})) {
     initial = geometry::read_ply(project.path("initial_hull.ply"));
   } else {
-    // The widest window of frames (360, 180, then init_span_deg of table rotation) whose rigid
+    // The widest window of frames (360, 180, 90 degrees of table rotation, down to init_span_deg) whose rigid
     // hull still explains the window's own silhouettes (covers >= init_coverage of their pixels):
     // every frame for a still subject (the paper's choice), fewer where motion would carve
     // limbs away.

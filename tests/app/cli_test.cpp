@@ -132,3 +132,33 @@ TEST(Cli, ReconstructEndToEndOnSmallCapture) {
   ASSERT_EQ(em.status, 0) << em.out;
   EXPECT_TRUE(nlohmann::json::parse(em.out)["heldout_jaccard"]["mesh"].is_number());
 }
+
+// The initial hull's frames: every frame for a still subject (the paper's choice, its rigid hull
+// explains every silhouette); for a moving one, the widest window of frames whose rigid hull
+// still covers its silhouettes, recorded in the report.
+TEST(Cli, InitialHullWindowFollowsTheSubjectsMotion) {
+  tt::test::TempDir d;
+  const auto still = d.path() / "still";
+  CliRun r = run("synth --out " + still.string() + " --motion still --frames 8 --step 45 --size 320x240 --quiet");
+  ASSERT_EQ(r.status, 0) << r.out;
+  r = run("reconstruct " + still.string() + " --out " + (d.path() / "p_still").string() +
+          " --iterations 1 --voxel-mm 12 --no-texture --json --quiet");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto s = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  EXPECT_EQ(s["initial_hull"]["span_deg"].get<double>(), 360.0) << s["initial_hull"].dump();
+  EXPECT_FALSE(s["initial_hull"]["subject_moved"].get<bool>());
+  EXPECT_EQ(s["initial_hull"]["frames"].size(), 8u);
+  EXPECT_GE(s["initial_hull"]["tried"][0]["coverage"].get<double>(), 0.985);
+
+  // The paper's choice can be forced; a moving subject then still reconstructs.
+  r = run("reconstruct " + small_capture().string() + " --out " + (d.path() / "p_all").string() +
+          " --iterations 1 --voxel-mm 12 --no-texture --init-span-deg 360 --json --quiet");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto a = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  EXPECT_EQ(a["initial_hull"]["frames"].size(), 8u);
+  EXPECT_TRUE(a["energy"]["sil_per_frame"].is_array());
+  EXPECT_EQ(a["energy"]["sil_per_frame"].size(), 8u);
+  EXPECT_TRUE(a["energy"]["final"].is_object());
+  std::printf("initial hull: still subject coverage %.4f (every frame); wobble forced to every frame: %s\n",
+              s["initial_hull"]["tried"][0]["coverage"].get<double>(), a["initial_hull"].dump().c_str());
+}
