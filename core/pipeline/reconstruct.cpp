@@ -203,7 +203,10 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
     spans.push_back(S.init_span_deg);
     double chosen = spans.back();
     json tried = json::array();
-    for (size_t i = 0; i + 1 < spans.size(); ++i) {
+    // The last span is taken without a test, except when it is the only one: its coverage
+    // still tells whether the subject moved.
+    const size_t tests = spans.size() == 1 ? 1 : spans.size() - 1;
+    for (size_t i = 0; i < tests; ++i) {
       const silhouette::SilhouetteSet w = frame_window(cap, grown, spans[i]);
       const geometry::Mesh h = hull::extract({hull::capture_piece(cap, w)}, coarse, ctx);
       const double cov = rigid_coverage(cap, sils, w, h);
@@ -221,9 +224,10 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   }
   timing["initial_hull"] = since(t0);
   report["initial_hull"] = read_json(project.path("initial_hull.json"));
-  // Motion compensation is needed where the rigid hull of every frame did not explain the
-  // silhouettes; only then do early refinements carve with grown silhouettes.
-  const bool moved = report["initial_hull"].value("span_deg", 360.0) < 360.0;
+  // Motion compensation is needed where the rigid hull of the widest window (every frame) did
+  // not explain the silhouettes; only then do early refinements carve with grown silhouettes.
+  const json& tried0 = report["initial_hull"]["tried"];
+  const bool moved = !tried0.empty() && tried0[0].value("coverage", 1.0) < S.init_coverage;
   report["initial_hull"]["subject_moved"] = moved;
   timing["sfs_hull"] = sfs_seconds;
 

@@ -150,15 +150,21 @@ TEST(Cli, InitialHullWindowFollowsTheSubjectsMotion) {
   EXPECT_EQ(s["initial_hull"]["frames"].size(), 8u);
   EXPECT_GE(s["initial_hull"]["tried"][0]["coverage"].get<double>(), 0.985);
 
-  // The paper's choice can be forced; a moving subject then still reconstructs.
-  r = run("reconstruct " + small_capture().string() + " --out " + (d.path() / "p_all").string() +
+  // The paper's choice can be forced; the coverage of every frame still tells that the subject
+  // moved (12 frames over a whole turn: the wobble's arms leave the rigid hull).
+  const auto moving = d.path() / "wobble";
+  r = run("synth --out " + moving.string() + " --motion wobble --frames 12 --step 30 --size 640x480 --quiet");
+  ASSERT_EQ(r.status, 0) << r.out;
+  r = run("reconstruct " + moving.string() + " --out " + (d.path() / "p_all").string() +
           " --iterations 1 --voxel-mm 12 --no-texture --init-span-deg 360 --json --quiet");
   ASSERT_EQ(r.status, 0) << r.out;
   const auto a = nlohmann::json::parse(r.out.substr(r.out.find('{')));
-  EXPECT_EQ(a["initial_hull"]["frames"].size(), 8u);
+  EXPECT_EQ(a["initial_hull"]["frames"].size(), 12u);
+  EXPECT_TRUE(a["initial_hull"]["subject_moved"].get<bool>()) << a["initial_hull"].dump();
+  EXPECT_LT(a["initial_hull"]["tried"][0]["coverage"].get<double>(), 0.985);
   EXPECT_TRUE(a["energy"]["sil_per_frame"].is_array());
-  EXPECT_EQ(a["energy"]["sil_per_frame"].size(), 8u);
+  EXPECT_EQ(a["energy"]["sil_per_frame"].size(), 12u);
   EXPECT_TRUE(a["energy"]["final"].is_object());
-  std::printf("initial hull: still subject coverage %.4f (every frame); wobble forced to every frame: %s\n",
+  std::printf("initial hull: still subject coverage %.4f (every frame); wobble (12 frames) forced to every frame: %s\n",
               s["initial_hull"]["tried"][0]["coverage"].get<double>(), a["initial_hull"].dump().c_str());
 }
