@@ -486,7 +486,7 @@ int run_bench(const Args& a) {
   const fs::path main_cap = make_capture(dir, 30, 800, 600, synth_log);
   b["hull"] = bench_hull(main_cap, rep, a.quick ? 1 : rep);
   b["raster"] = bench_raster(main_cap, a.quick ? 2 : rep);
-  b["optimisers"] = bench_optimisers(main_cap, 4, a.quick ? 2 : 3, a.quick ? 1 : rep);
+  b["optimisers"] = bench_optimisers(main_cap, 4, a.quick ? 4 : 10, a.quick ? 1 : rep);
   log(fmt("fast vs Powell to the same E_sil: %.0fx", b["optimisers"]["powell_over_fast"].get<double>()));
   b["peak_rss_mb_stages_process"] = self_peak_mb();
 
