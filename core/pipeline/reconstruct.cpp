@@ -398,7 +398,9 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
     } else {
       JobContext sub = ctx;
       sub.on_progress = [&](const ProgressInfo& p) { ctx.report(0.9 + 0.05 * p.fraction, "track", "final model: " + p.message); };
-      const track::TrackResult tr = track::track(model, tin, poses, topt, sub);
+      track::TrackOptions fopt = topt;
+      fopt.fast.pyramid = {1};  // the poses are close already: full resolution only
+      const track::TrackResult tr = track::track(model, tin, poses, fopt, sub);
       poses = tr.poses;
       final_energy = terms_json(tr.final);
       save_poses(project.path("final/poses.json"), model.skeleton, poses);
