@@ -114,31 +114,11 @@ std::shared_ptr<const DisplayModel> load_display_model(const pipeline::Project& 
     m->source = "initial_hull";
   }
   // The final model with the export's atlas (seam vertices split, one UV each) and texture.
-  if (m->skinned && m->source == "final" && fs::exists(p.path("final/atlas.json")) && fs::exists(p.path("final/texture.png"))) {
+  if (m->skinned && m->source == "final") {
     try {
-      const nlohmann::json a = read_json(p.path("final/atlas.json"));
-      const auto src = a.at("source_vertex").get<std::vector<int>>();
-      const auto uv = a.at("uvs").get<std::vector<float>>();
-      const auto tri = a.at("triangles").get<std::vector<int>>();
-      const body::SkinnedModel& base = *m->skinned;
-      const int nv = static_cast<int>(base.rest.vertices.size());
-      const bool fits = uv.size() == 2 * src.size() && tri.size() == 3 * base.rest.triangles.size() &&
-                        std::all_of(src.begin(), src.end(), [&](int v) { return v >= 0 && v < nv; }) &&
-                        std::all_of(tri.begin(), tri.end(), [&](int v) { return v >= 0 && v < static_cast<int>(src.size()); });
-      cv::Mat tex = cv::imread(p.path("final/texture.png").string(), cv::IMREAD_COLOR);
-      if (fits && !tex.empty()) {
-        auto t = std::make_shared<body::SkinnedModel>();
-        t->skeleton = base.skeleton;
-        for (size_t i = 0; i < src.size(); ++i) {
-          const size_t k = static_cast<size_t>(src[i]);
-          t->rest.vertices.push_back(base.rest.vertices[k]);
-          t->rest.uvs.emplace_back(uv[2 * i], uv[2 * i + 1]);
-          t->weights.bone.push_back(base.weights.bone[k]);
-          t->weights.weight.push_back(base.weights.weight[k]);
-        }
-        for (size_t f = 0; f < tri.size(); f += 3) t->rest.triangles.push_back({tri[f], tri[f + 1], tri[f + 2]});
-        m->skinned = t;
-        m->texture = tex;
+      if (auto t = pipeline::load_textured_model(p.path("final"), *m->skinned)) {
+        m->skinned = std::make_shared<const body::SkinnedModel>(std::move(t->model));
+        m->texture = std::move(t->texture);
       }
     } catch (const std::exception&) {
       // An unreadable atlas leaves the untextured model.

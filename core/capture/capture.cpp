@@ -316,6 +316,7 @@ TurntableMotion estimate_turntable_motion(const Capture& cap) {
   for (double s : steps) spread = std::max(spread, std::abs(s - mean));
   m.step_deg = mean;
   m.step_deg_spread = spread;
+  m.steps_deg = std::move(steps);
   if (axis_sum.norm() > 0) m.axis_world = axis_sum.normalized();
   m.valid = true;
   return m;

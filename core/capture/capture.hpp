@@ -66,6 +66,7 @@ void write_mask(const Capture& cap, int c, int t, const cv::Mat& mask);
 struct TurntableMotion {
   double step_deg = 0;
   double step_deg_spread = 0;     // max |step - mean|
+  std::vector<double> steps_deg;  // frame t-1 -> t for t = 1.. (signed about axis_world's side)
   Eigen::Vector3d axis_world = Eigen::Vector3d::UnitZ();
   bool valid = false;
 };

@@ -1,6 +1,9 @@
 #include "core/pipeline/project.hpp"
 
+#include <algorithm>
 #include <cstdio>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include "core/geometry/ply_io.hpp"
 #include "core/util/error.hpp"
@@ -144,6 +147,51 @@ std::optional<FinalModel> load_final_model(const Project& p) {
   f.model = load_skinned_model(d);
   f.poses = load_poses(d / "poses.json", f.model.skeleton);
   return f;
+}
+
+void save_texture_atlas(const fs::path& dir, const texture::UvAtlas& atlas, const cv::Mat& texture_bgr) {
+  std::vector<float> uv;
+  uv.reserve(2 * atlas.uvs.size());
+  for (const auto& q : atlas.uvs) uv.push_back(q.x()), uv.push_back(q.y());
+  std::vector<int> tri;
+  tri.reserve(3 * atlas.triangles.size());
+  for (const auto& f : atlas.triangles) tri.insert(tri.end(), f.begin(), f.end());
+  write_json_atomic(dir / "atlas.json", {{"texture_size", atlas.texture_size},
+                                         {"chart_count", atlas.chart_count},
+                                         {"source_vertex", atlas.source_vertex},
+                                         {"uvs", uv},
+                                         {"triangles", tri}});
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", texture_bgr, png)) throw std::runtime_error("texture: PNG encoding failed");
+  write_file_atomic(dir / "texture.png", std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+}
+
+std::optional<TexturedModel> load_textured_model(const fs::path& dir, const body::SkinnedModel& base) {
+  if (!fs::exists(dir / "atlas.json") || !fs::exists(dir / "texture.png")) return std::nullopt;
+  const json a = read_json(dir / "atlas.json");
+  texture::UvAtlas atlas;
+  atlas.texture_size = a.value("texture_size", 0);
+  atlas.chart_count = a.value("chart_count", 0);
+  atlas.source_vertex = a.at("source_vertex").get<std::vector<int>>();
+  const auto uv = a.at("uvs").get<std::vector<float>>();
+  const auto tri = a.at("triangles").get<std::vector<int>>();
+  const int nv = static_cast<int>(base.rest.vertices.size()), na = static_cast<int>(atlas.source_vertex.size());
+  if (uv.size() != 2 * atlas.source_vertex.size() || tri.size() != 3 * base.rest.triangles.size() ||
+      !std::all_of(atlas.source_vertex.begin(), atlas.source_vertex.end(), [&](int v) { return v >= 0 && v < nv; }) ||
+      !std::all_of(tri.begin(), tri.end(), [&](int v) { return v >= 0 && v < na; }))
+    return std::nullopt;
+  for (size_t i = 0; i < uv.size(); i += 2) atlas.uvs.emplace_back(uv[i], uv[i + 1]);
+  for (size_t f = 0; f < tri.size(); f += 3) atlas.triangles.push_back({tri[f], tri[f + 1], tri[f + 2]});
+  TexturedModel t;
+  t.texture = cv::imread((dir / "texture.png").string(), cv::IMREAD_COLOR);
+  if (t.texture.empty()) return std::nullopt;
+  t.model.skeleton = base.skeleton;
+  t.model.rest = texture::atlas_mesh(base.rest, atlas);
+  for (int s : atlas.source_vertex) {
+    t.model.weights.bone.push_back(base.weights.bone[static_cast<size_t>(s)]);
+    t.model.weights.weight.push_back(base.weights.weight[static_cast<size_t>(s)]);
+  }
+  return t;
 }
 
 }  // namespace tt::pipeline

@@ -22,7 +22,10 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include <opencv2/core.hpp>
+
 #include "core/body/skinning.hpp"
+#include "core/texture/uv_atlas.hpp"
 
 namespace tt::pipeline {
 
@@ -77,6 +80,16 @@ PlacedSkeleton load_placed_skeleton(const fs::path& file);
 /// A skinned model saved as rest.ply + weights.json + skeleton.json in a folder.
 void save_skinned_model(const fs::path& dir, const body::SkinnedModel& m);
 body::SkinnedModel load_skinned_model(const fs::path& dir);
+
+/// The export's UV atlas and texture next to a saved skinned model: atlas.json + texture.png.
+void save_texture_atlas(const fs::path& dir, const texture::UvAtlas& atlas, const cv::Mat& texture_bgr);
+/// `base` split at the atlas seams (texture::atlas_mesh; weights follow their source vertex) with
+/// its texture; nullopt when dir has no atlas or the atlas does not belong to `base`.
+struct TexturedModel {
+  body::SkinnedModel model;
+  cv::Mat texture;
+};
+std::optional<TexturedModel> load_textured_model(const fs::path& dir, const body::SkinnedModel& base);
 
 /// Per-frame poses (poses.json: {"frames": [{dof: value}, ...]}).
 void save_poses(const fs::path& file, const body::Skeleton& s, const std::vector<Eigen::VectorXd>& poses);

@@ -89,23 +89,23 @@ const char* step_name(Step s) {
   return "?";
 }
 
+/// Every silhouette of the set grown by px pixels.
+static silhouette::SilhouetteSet grown_set(const silhouette::SilhouetteSet& sils, double px) {
+  silhouette::SilhouetteSet g = sils;
+  for (auto& s : g.items) s = std::make_shared<const silhouette::Silhouette>(s->grown(static_cast<float>(px)));
+  return g;
+}
+
 /// The silhouettes of the frames from 0 on while the table has turned at most span_deg from
-/// frame 0 (at least two frames; every frame when span_deg >= 360).
+/// frame 0 (at least two frames; every frame when span_deg >= 360). `all` holds every frame of
+/// the capture, in order.
 static silhouette::SilhouetteSet frame_window(const capture::Capture& cap, const silhouette::SilhouetteSet& all, double span_deg) {
   if (span_deg >= 360 || all.frames.size() < 3) return all;
-  const Eigen::Matrix3d R0 = cap.frames.at(static_cast<size_t>(all.frames[0])).table_to_world.topLeftCorner<3, 3>();
-  std::vector<size_t> keep;
-  double turned = 0, prev = 0;
-  for (size_t i = 0; i < all.frames.size(); ++i) {
-    const Eigen::Matrix3d R = R0.transpose() * cap.frames.at(static_cast<size_t>(all.frames[i])).table_to_world.topLeftCorner<3, 3>();
-    const double a = std::atan2(R(1, 0), R(0, 0)) * 180.0 / M_PI;
-    if (i > 0) {
-      double d = a - prev;
-      while (d > 180) d -= 360;
-      while (d < -180) d += 360;
-      turned += std::abs(d);
-    }
-    prev = a;
+  const std::vector<double> steps = capture::estimate_turntable_motion(cap).steps_deg;
+  std::vector<size_t> keep = {0};
+  double turned = 0;
+  for (size_t i = 1; i < all.frames.size(); ++i) {
+    turned += std::abs(steps.at(i - 1));
     if (turned > span_deg && keep.size() >= 2) break;
     keep.push_back(i);
   }
@@ -167,8 +167,6 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   ctx.report(0.0, "segment", "silhouettes");
   const silhouette::SilhouetteSet sils = silhouette::load_silhouettes(cap, recon, frames, 0.f, {}, ctx);
   timing["segment"] = since(t0);
-  silhouette::SilhouetteSet grown = sils;
-  for (auto& s : grown.items) s = std::make_shared<const silhouette::Silhouette>(s->grown(static_cast<float>(S.grow_px)));
 
   hull::Options hopt;
   hopt.voxel_m = S.voxel_mm / 1000.0;
@@ -196,6 +194,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
     // hull still explains the window's own silhouettes (covers >= init_coverage of their pixels):
     // every frame for a still subject (the paper's choice), fewer where motion would carve
     // limbs away.
+    const silhouette::SilhouetteSet grown = grown_set(sils, S.grow_px);
     hull::Options coarse = hopt;
     coarse.voxel_m = std::max(hopt.voxel_m, 0.01);
     std::vector<double> spans = {360.0, 180.0, 90.0};
@@ -358,11 +357,8 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
       // later. A still subject is carved exactly from the start (growth would only let the
       // tracker drift on a fat model).
       const double refine_grow = moved && S.iterations > 1 ? S.refine_grow_px * static_cast<double>(S.iterations - k) / (S.iterations - 1) : 0.0;
-      silhouette::SilhouetteSet refine_sils = sils;
-      if (refine_grow > 0.25)
-        for (auto& s : refine_sils.items) s = std::make_shared<const silhouette::Silhouette>(s->grown(static_cast<float>(refine_grow)));
       it_timing["refine_grow_px"] = refine_grow;
-      const auto pieces = refine::bone_pieces(model, poses, cap, refine_sils);
+      const auto pieces = refine::bone_pieces(model, poses, cap, refine_grow > 0.25 ? grown_set(sils, refine_grow) : sils);
       const geometry::Mesh refined = hull::extract(pieces, hopt, ctx);
       model = skin(refined, poses[0], nullptr);
       it_timing["refine"] = since(tt0);
@@ -388,13 +384,16 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   // The last refinement changed the model after its poses were tracked: one more tracking pass
   // poses the final model itself (its poses are the ones exported and evaluated).
   json final_energy;
+  std::vector<double> sil_per_frame;  // E_sil of each frame, final model at its final poses
   if (S.iterations > 0) {
     ctx.check_stop();
     const auto tt0 = Clock::now();
     const std::string stamp = hash_text(prev_stamp + "final_track");
     if (stamps.fresh("final_track", stamp, {project.path("final/poses.json"), project.path("final/energy.json")})) {
       poses = load_poses(project.path("final/poses.json"), placed.skeleton);
-      final_energy = read_json(project.path("final/energy.json")).at("after_track");
+      const json fe = read_json(project.path("final/energy.json"));
+      final_energy = fe.at("after_track");
+      sil_per_frame = fe.value("sil_per_frame", std::vector<double>{});
     } else {
       JobContext sub = ctx;
       sub.on_progress = [&](const ProgressInfo& p) { ctx.report(0.9 + 0.05 * p.fraction, "track", "final model: " + p.message); };
@@ -403,8 +402,10 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
       const track::TrackResult tr = track::track(model, tin, poses, fopt, sub);
       poses = tr.poses;
       final_energy = terms_json(tr.final);
+      sil_per_frame = tr.final_sil_per_frame;
       save_poses(project.path("final/poses.json"), model.skeleton, poses);
-      write_json_atomic(project.path("final/energy.json"), {{"initial", terms_json(tr.initial)}, {"after_track", final_energy}});
+      write_json_atomic(project.path("final/energy.json"),
+                        {{"initial", terms_json(tr.initial)}, {"after_track", final_energy}, {"sil_per_frame", sil_per_frame}});
       stamps.set("final_track", stamp);
     }
     timing["final_track"] = since(tt0);
@@ -424,13 +425,9 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   report.erase("energy_initial_cached");
   energy["per_iteration"] = per_iteration;
   if (!final_energy.is_null()) energy["final"] = final_energy;  // the final model tracked once more
-  {
-    // E_sil of each frame (Eq. 4 restricted to the frame) for the final model at its tracked pose.
-    const track::TrackProblem final_problem(model, tin, topt.weights, topt.backend);
-    std::vector<double> sil_per_frame(static_cast<size_t>(T));
-    for (int t = 0; t < T; ++t) sil_per_frame[static_cast<size_t>(t)] = final_problem.sil_energy(t, poses[static_cast<size_t>(t)]);
-    energy["sil_per_frame"] = sil_per_frame;
-  }
+  if (static_cast<int>(sil_per_frame.size()) != T)  // no final tracking pass (0 iterations): evaluate it
+    track::TrackProblem(model, tin, topt.weights, topt.backend).energy(poses, &sil_per_frame);
+  energy["sil_per_frame"] = sil_per_frame;
   energy["units"] = "sil: XOR pixels / image area summed over images (Eq. 4); kin: see track/track_problem.hpp; smooth: degrees^2";
   report["energy"] = energy;
 

@@ -105,8 +105,6 @@ void write_report_plots(const Project& project, const json& report) {
 
 #include <chrono>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include "core/export/model_export.hpp"
 
 namespace tt::pipeline {
@@ -117,23 +115,7 @@ StageTiming texture_and_export(const Project& project, const capture::Capture& c
   opt.texture_size = texture_size;
   const export_::ModelExportReport r = export_::export_model(model, poses, &cap, project.path("model.glb"), opt, &ctx);
   // The atlas and texture next to the final model, for the studio's textured view.
-  if (!r.texture.empty() && fs::exists(project.path("final"))) {
-    json a;
-    a["texture_size"] = r.atlas.texture_size;
-    a["source_vertex"] = r.atlas.source_vertex;
-    std::vector<float> uv;
-    uv.reserve(2 * r.atlas.uvs.size());
-    for (const auto& q : r.atlas.uvs) uv.push_back(q.x()), uv.push_back(q.y());
-    a["uvs"] = uv;
-    std::vector<int> tri;
-    tri.reserve(3 * r.atlas.triangles.size());
-    for (const auto& f : r.atlas.triangles) tri.push_back(f[0]), tri.push_back(f[1]), tri.push_back(f[2]);
-    a["triangles"] = tri;
-    write_json_atomic(project.path("final/atlas.json"), a);
-    std::vector<unsigned char> png;
-    if (!cv::imencode(".png", r.texture, png)) throw std::runtime_error("texture: PNG encoding failed");
-    write_file_atomic(project.path("final/texture.png"), std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
-  }
+  if (!r.texture.empty() && fs::exists(project.path("final"))) save_texture_atlas(project.path("final"), r.atlas, r.texture);
   StageTiming t;
   t.texture_s = r.atlas_seconds + r.bake_seconds;
   t.export_s = r.write_seconds;

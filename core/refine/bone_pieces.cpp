@@ -49,9 +49,7 @@ std::vector<hull::Piece> bone_pieces(const body::SkinnedModel& model, const std:
     p.name = s.bones[static_cast<size_t>(b)].name;
     p.box = boxes[static_cast<size_t>(b)];
     if (opt.segment_radius_m > 0) {
-      bool leaf = true;
-      for (const auto& o : s.bones)
-        if (o.parent == b) leaf = false;
+      const bool leaf = s.children(b).empty();
       const Eigen::Vector3f tip = (s.bones[static_cast<size_t>(b)].tip * (leaf ? opt.leaf_extension : 1.0)).cast<float>();
       const Eigen::Vector3f r = Eigen::Vector3f::Constant(static_cast<float>(opt.segment_radius_m));
       for (const Eigen::Vector3f& q : {Eigen::Vector3f(Eigen::Vector3f::Zero()), tip}) {

@@ -488,7 +488,7 @@ TrackResult track_fast(const TrackProblem& P, std::vector<VecX> poses, const Fas
     }
   }
   res.poses = best;
-  res.final = P.energy(best);
+  res.final = P.energy(best, &res.final_sil_per_frame);
   res.evaluations = S.renders_ + 2L * P.frame_count();
   res.seconds = seconds();
   return res;

@@ -154,12 +154,14 @@ EnergyTerms TrackProblem::combine(const std::vector<double>& sil, const std::vec
   return e;
 }
 
-EnergyTerms TrackProblem::energy(const std::vector<Eigen::VectorXd>& poses) const {
+EnergyTerms TrackProblem::energy(const std::vector<Eigen::VectorXd>& poses, std::vector<double>* sil_per_frame) const {
   if (static_cast<int>(poses.size()) != frame_count())
     input_error("track: " + std::to_string(poses.size()) + " poses for " + std::to_string(frame_count()) + " frames");
   std::vector<double> sil(frame_count(), 0.0);
   tt::parallel_for(0, frame_count(), [&](size_t t) { sil[t] = sil_energy(static_cast<int>(t), poses[t]); });
-  return combine(sil, poses);
+  const EnergyTerms e = combine(sil, poses);
+  if (sil_per_frame) *sil_per_frame = std::move(sil);
+  return e;
 }
 
 }  // namespace tt::track

@@ -102,7 +102,8 @@ class TrackProblem {
   long frame_renders() const { return frame_renders_.load(); }
 
   /// All terms for all frames (frames rendered in parallel).
-  EnergyTerms energy(const std::vector<Eigen::VectorXd>& poses) const;
+  /// sil_per_frame (optional) receives the E_sil term of each frame.
+  EnergyTerms energy(const std::vector<Eigen::VectorXd>& poses, std::vector<double>* sil_per_frame = nullptr) const;
   /// Combines per-frame silhouette terms with the priors of the (clamped) poses.
   EnergyTerms combine(const std::vector<double>& sil_per_frame, const std::vector<Eigen::VectorXd>& poses) const;
 

@@ -121,6 +121,7 @@ TrackResult track_powell(const TrackProblem& P, std::vector<Eigen::VectorXd> pos
   const Eigen::VectorXd xf = best_f < pr.f ? best_x : pr.x;
   res.poses = split(xf);
   res.final = evaluate(xf);
+  res.final_sil_per_frame = sil;  // the cache now holds the frames of xf
   if (recorded < pr.iterations) res.curve.push_back({pr.iterations, 1, res.final, seconds(), renders});
   res.evaluations = renders;
   res.seconds = seconds();

@@ -70,6 +70,7 @@ struct EnergyRecord {
 struct TrackResult {
   std::vector<Eigen::VectorXd> poses;  // θ_t per frame, within the joint limits
   EnergyTerms initial, final;          // paper energies (full resolution)
+  std::vector<double> final_sil_per_frame;  // E_sil of each frame at the final poses
   std::vector<EnergyRecord> curve;
   std::string optimizer;
   double seconds = 0;
