@@ -15,6 +15,7 @@
 #include <Eigen/Dense>
 
 #include "core/util/error.hpp"
+#include "core/util/parallel.hpp"
 
 namespace tt::geometry {
 
@@ -184,12 +185,20 @@ double quality(const Vec3d& p, const Vec3d& q, const Vec3d& r, const Vec3d& n) {
   return s > 0 ? 2.0 * std::sqrt(3.0) * n.norm() / s : 0.0;
 }
 
+struct Quadrics;  // per-vertex quadrics carried from one simplification to the next
+
 class Simplifier {
  public:
-  Simplifier(const Mesh& in, const SimplifyOptions& opts) : opts_(opts) { load(in); }
+  /// lock: vertices that must stay where they are (may be null). carried: quadrics (and areas)
+  /// of the input vertices from an earlier simplification, replacing those of the input
+  /// triangles (may be null).
+  Simplifier(const Mesh& in, const SimplifyOptions& opts, const std::vector<std::uint8_t>* lock = nullptr,
+             const Quadrics* carried = nullptr);
 
   void run(SimplifyStats* stats);
-  Mesh output(const Mesh& in) const;
+  /// The compact output mesh; origin (optional): the input vertex each output vertex is;
+  /// carried (optional): the output vertices' quadrics.
+  Mesh output(const Mesh& in, std::vector<int>* origin = nullptr, Quadrics* carried = nullptr) const;
 
  private:
   void load(const Mesh& in);
@@ -226,6 +235,36 @@ class Simplifier {
   std::vector<Moved> moved_;  // scratch: triangles moved by a candidate collapse
   int live_tris_ = 0;
 };
+
+struct Quadrics {
+  std::vector<Quadric> q;  // in absolute coordinates
+  std::vector<double> w;
+};
+
+/// The quadric of planes through points p, re-expressed for points p' = p - t.
+Quadric shifted(const Quadric& in, const Vec3d& t) {
+  // Q(p) = p^T A p + 2 b^T p + c, p = p' + t: A' = A, b' = b + A t, c' = Q(t).
+  Quadric o = in;
+  const Vec3d b = in.A() * t + in.b();
+  o.q[3] = b.x();
+  o.q[6] = b.y();
+  o.q[8] = b.z();
+  o.q[9] = in.eval(t);
+  return o;
+}
+
+Simplifier::Simplifier(const Mesh& in, const SimplifyOptions& opts, const std::vector<std::uint8_t>* lock,
+                       const Quadrics* carried)
+    : opts_(opts) {
+  load(in);
+  if (lock)
+    for (size_t i = 0; i < lock->size() && i < locked_.size(); ++i) locked_[i] |= (*lock)[i];
+  if (carried)
+    for (size_t i = 0; i < vd_.size() && i < carried->q.size(); ++i) {
+      vd_[i].q = shifted(carried->q[i], offset_);  // absolute -> centred coordinates
+      vd_[i].w = carried->w[i];
+    }
+}
 
 void Simplifier::load(const Mesh& in) {
   const int nv = static_cast<int>(in.vertices.size());
@@ -591,8 +630,10 @@ void Simplifier::run(SimplifyStats* stats) {
   if (stats) *stats = st_;
 }
 
-Mesh Simplifier::output(const Mesh& in) const {
+Mesh Simplifier::output(const Mesh& in, std::vector<int>* origin, Quadrics* carried) const {
   Mesh out;
+  if (origin) origin->clear();
+  if (carried) *carried = {};
   std::vector<int> remap(vd_.size(), -1);
   out.triangles.reserve(live_tris_);
   for (size_t f = 0; f < tri_.size(); ++f) {
@@ -603,6 +644,11 @@ Mesh Simplifier::output(const Mesh& in) const {
       if (r < 0) {
         r = static_cast<int>(out.vertices.size());
         out.vertices.push_back((vd_[t[k]].p + offset_).cast<float>());
+        if (origin) origin->push_back(t[k]);
+        if (carried) {
+          carried->q.push_back(shifted(vd_[t[k]].q, -offset_));  // centred -> absolute coordinates
+          carried->w.push_back(vd_[t[k]].w);
+        }
         if (!color_.empty()) {
           const Eigen::Vector3f c = color_[t[k]].array().round().min(255.f).max(0.f);
           out.colors.push_back({static_cast<std::uint8_t>(c.x()), static_cast<std::uint8_t>(c.y()),
@@ -620,10 +666,131 @@ Mesh Simplifier::output(const Mesh& in) const {
 }  // namespace
 
 Mesh simplify(const Mesh& in, const SimplifyOptions& opts, SimplifyStats* stats) {
-  Simplifier s(in, opts);
+  // Large inputs are first simplified in slabs, in parallel: the triangles are split into
+  // kSlabs groups along the longest axis of the mesh; vertices used by more than one group are
+  // locked, so every group's collapses stay inside it and the groups fit together again. Each
+  // group goes down to kSlabShare x its share of the target; the quadrics of the surviving
+  // vertices are carried into one last pass over the whole mesh, which reaches the target with
+  // the seams free to move. The split does not depend on the number of threads.
+  constexpr int kSlabs = 8;
+  constexpr double kSlabShare = 2.0;
+  const size_t nt = in.triangles.size(), nv = in.vertices.size();
+  if (opts.target_triangles < 0 || nt < 200000 || nt < 4 * static_cast<size_t>(opts.target_triangles)) {
+    Simplifier s(in, opts);
+    SimplifyStats st;
+    s.run(&st);
+    Mesh out = s.output(in);
+    st.output_vertices = static_cast<int>(out.vertices.size());
+    if (stats) *stats = st;
+    return out;
+  }
+  for (size_t f = 0; f < nt; ++f)
+    for (int k = 0; k < 3; ++k)
+      if (in.triangles[f][k] < 0 || static_cast<size_t>(in.triangles[f][k]) >= nv)
+        input_error("simplify: triangle " + std::to_string(f) + " has vertex index " + std::to_string(in.triangles[f][k]) +
+                    " out of range (" + std::to_string(nv) + " vertices)");
+  if (!in.colors.empty() && in.colors.size() != nv)
+    input_error("simplify: mesh has " + std::to_string(in.colors.size()) + " colours for " + std::to_string(nv) + " vertices");
+  const Box3 box = bounding_box(in.vertices);
+  int axis = 0;
+  box.size().maxCoeff(&axis);
+  std::vector<std::pair<float, int>> order(nt);
+  for (size_t f = 0; f < nt; ++f) {
+    const Tri& t = in.triangles[f];
+    order[f] = {in.vertices[t[0]][axis] + in.vertices[t[1]][axis] + in.vertices[t[2]][axis], static_cast<int>(f)};
+  }
+  std::sort(order.begin(), order.end());
+  std::vector<std::uint8_t> slab_of(nt);
+  for (size_t i = 0; i < nt; ++i) slab_of[order[i].second] = static_cast<std::uint8_t>(i * kSlabs / nt);
+  std::vector<int> first_slab(nv, -1);
+  std::vector<std::uint8_t> shared(nv, 0);
+  for (size_t f = 0; f < nt; ++f)
+    for (int k = 0; k < 3; ++k) {
+      int& s = first_slab[in.triangles[f][k]];
+      if (s < 0) s = slab_of[f];
+      else if (s != slab_of[f]) shared[in.triangles[f][k]] = 1;
+    }
+  struct Part {
+    Mesh mesh;
+    std::vector<int> global;  // output vertex -> input vertex
+    Quadrics quadrics;
+    SimplifyStats stats;
+  };
+  std::vector<Part> parts(kSlabs);
+  tt::parallel_for(0, kSlabs, [&](size_t p) {
+    Mesh sub;
+    std::vector<int> local(nv, -1), global;
+    std::vector<std::uint8_t> lock;
+    for (size_t f = 0; f < nt; ++f) {
+      if (slab_of[f] != p) continue;
+      Tri t = in.triangles[f];
+      for (int k = 0; k < 3; ++k) {
+        int& l = local[t[k]];
+        if (l < 0) {
+          l = static_cast<int>(sub.vertices.size());
+          sub.vertices.push_back(in.vertices[t[k]]);
+          if (!in.colors.empty()) sub.colors.push_back(in.colors[t[k]]);
+          global.push_back(t[k]);
+          lock.push_back(shared[t[k]]);
+        }
+        t[k] = l;
+      }
+      sub.triangles.push_back(t);
+    }
+    SimplifyOptions o = opts;
+    o.target_triangles = static_cast<int>(std::ceil(kSlabShare * opts.target_triangles * static_cast<double>(sub.triangles.size()) / nt));
+    Simplifier s(sub, o, &lock);
+    s.run(&parts[p].stats);
+    std::vector<int> origin;
+    parts[p].mesh = s.output(sub, &origin, &parts[p].quadrics);
+    parts[p].global.resize(origin.size());
+    for (size_t i = 0; i < origin.size(); ++i) parts[p].global[i] = global[static_cast<size_t>(origin[i])];
+  });
+  // Merge: a shared vertex never moved, so every group that has it agrees on it.
+  Mesh merged;
+  Quadrics carried;
+  std::vector<int> index(nv, -1);
   SimplifyStats st;
-  s.run(&st);
+  st.input_triangles = static_cast<int>(nt);
+  st.input_vertices = static_cast<int>(nv);
+  for (Part& part : parts) {
+    st.collapses += part.stats.collapses;
+    st.rejected_topology += part.stats.rejected_topology;
+    st.rejected_geometry += part.stats.rejected_geometry;
+    st.rejected_error += part.stats.rejected_error;
+    st.max_error_m = std::max(st.max_error_m, part.stats.max_error_m);
+    std::vector<int> to_merged(part.mesh.vertices.size());
+    for (size_t i = 0; i < part.mesh.vertices.size(); ++i) {
+      int& m = index[static_cast<size_t>(part.global[i])];
+      if (m < 0) {
+        m = static_cast<int>(merged.vertices.size());
+        merged.vertices.push_back(part.mesh.vertices[i]);
+        if (!part.mesh.colors.empty()) merged.colors.push_back(part.mesh.colors[i]);
+        carried.q.push_back(part.quadrics.q[i]);
+        carried.w.push_back(part.quadrics.w[i]);
+      } else {  // a seam vertex seen again: its quadric gathers the planes of both sides
+        carried.q[static_cast<size_t>(m)] += part.quadrics.q[i];
+        carried.w[static_cast<size_t>(m)] += part.quadrics.w[i];
+      }
+      to_merged[i] = m;
+    }
+    for (Tri t : part.mesh.triangles) {
+      for (int k = 0; k < 3; ++k) t[k] = to_merged[static_cast<size_t>(t[k])];
+      merged.triangles.push_back(t);
+    }
+    part = Part{};
+  }
+  Simplifier s(merged, opts, nullptr, &carried);
+  SimplifyStats last;
+  s.run(&last);
   Mesh out = s.output(in);
+  st.collapses += last.collapses;
+  st.rejected_topology += last.rejected_topology;
+  st.rejected_geometry += last.rejected_geometry;
+  st.rejected_error += last.rejected_error;
+  st.max_error_m = std::max(st.max_error_m, last.max_error_m);
+  st.passes = 1 + last.passes;
+  st.output_triangles = last.output_triangles;
   st.output_vertices = static_cast<int>(out.vertices.size());
   if (stats) *stats = st;
   return out;

@@ -360,6 +360,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
       it_timing["refine_grow_px"] = refine_grow;
       const auto pieces = refine::bone_pieces(model, poses, cap, refine_grow > 0.25 ? grown_set(sils, refine_grow) : sils);
       const geometry::Mesh refined = hull::extract(pieces, hopt, ctx);
+      it_timing["refine_hull"] = since(tt0);
       model = skin(refined, poses[0], nullptr);
       it_timing["refine"] = since(tt0);
       save_poses(dir / "poses.json", placed.skeleton, poses);

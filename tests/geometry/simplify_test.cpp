@@ -116,6 +116,47 @@ TEST(Simplify, TorusKeepsGenusOne) {
   EXPECT_LT(surface_distance(out, in).max, 0.03);
 }
 
+TEST(Simplify, LargeInputsGoThroughParallelSlabsAndStayManifold) {
+  // Over 200k triangles the mesh is simplified in slabs first (seams locked, quadrics carried
+  // into a last whole-mesh pass). Two interlocked tori cross every slab boundary; the result
+  // keeps both components, genus 1 each, the colours, and the accuracy.
+  auto torus = [](const Eigen::Vector3f& p, const Eigen::Vector3f& c, bool vertical) {
+    const Eigen::Vector3f q = p - c;
+    const float a = vertical ? std::hypot(q.x(), q.z()) - 0.6f : std::hypot(q.x(), q.y()) - 0.6f;
+    return std::hypot(a, vertical ? q.y() : q.z()) - 0.15f;
+  };
+  auto f = [&](const Eigen::Vector3f& p) { return std::min(torus(p, {0, 0, 0}, false), torus(p, {0.6f, 0, 0}, true)); };
+  Mesh in = iso_mesh(f, Eigen::Vector3f(-0.8f, -0.8f, -0.8f), Eigen::Vector3f(1.4f, 0.8f, 0.8f), 0.0065f);
+  for (const Vec3f& v : in.vertices)
+    in.colors.push_back({static_cast<std::uint8_t>(v.x() > 0.3f ? 255 : 0), 0, 0});
+  ASSERT_GT(in.triangles.size(), 200000u);
+  expect_closed_manifold(in, 2, 0);
+  SimplifyOptions o;
+  o.target_triangles = 30000;
+  SimplifyStats st;
+  const Mesh out = simplify(in, o, &st);
+  EXPECT_EQ(st.passes, 2);
+  EXPECT_LE(out.triangles.size(), 30000u);
+  EXPECT_GE(out.triangles.size(), 29500u);
+  expect_closed_manifold(out, 2, 0);
+  ASSERT_EQ(out.colors.size(), out.vertices.size());
+  int red_right = 0, red = 0;
+  for (size_t i = 0; i < out.vertices.size(); ++i)
+    if (out.colors[i][0] > 128) {
+      ++red;
+      red_right += out.vertices[i].x() > 0.25f;
+    }
+  EXPECT_GT(red, 1000);
+  EXPECT_EQ(red_right, red);
+  // The vertices stay on the surface (|f| approximates the distance; the input's own |f| is
+  // largest where marching tetrahedra cut the crease between the tori), as in the one-pass case.
+  float off_in = 0, off_out = 0;
+  for (const Vec3f& v : in.vertices) off_in = std::max(off_in, std::abs(f(v)));
+  for (const Vec3f& v : out.vertices) off_out = std::max(off_out, std::abs(f(v)));
+  EXPECT_LT(off_out, off_in + 3e-4f);
+  std::printf("slabs: largest |f| at an input vertex %.2e m, at a simplified vertex %.2e m\n", off_in, off_out);
+}
+
 TEST(Simplify, TwoTouchingBlobsStayManifold) {
   const Mesh in = iso_mesh(
       [](const Eigen::Vector3f& p) {
@@ -207,7 +248,7 @@ TEST(Simplify, TimingSixHundredThousandTriangles) {
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
   const double cpu = double(c1.tv_sec - c0.tv_sec) + 1e-9 * double(c1.tv_nsec - c0.tv_nsec);
-  std::printf("simplify %zu -> %zu triangles (%zu vertices): %.3f s wall, %.3f s CPU (one thread), "
+  std::printf("simplify %zu -> %zu triangles (%zu vertices): %.3f s wall, %.3f s CPU (calling thread), "
               "%lld collapses, %d pass(es), max err %.2e m, rejected topo %lld geo %lld\n",
               in.triangles.size(), out.triangles.size(), out.vertices.size(), secs, cpu, st.collapses,
               st.passes, st.max_error_m, st.rejected_topology, st.rejected_geometry);
