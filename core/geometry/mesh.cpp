@@ -1,7 +1,7 @@
 #include "core/geometry/mesh.hpp"
 
 #include <algorithm>
-#include <map>
+#include <cstdint>
 #include <numeric>
 #include <unordered_map>
 
@@ -99,43 +99,67 @@ MeshTopology analyse_topology(const Mesh& mesh) {
   MeshTopology r;
   std::vector<int> comp;
   r.components = connected_components(mesh, comp);
-  // Directed edge counts.
-  std::map<std::pair<int, int>, int> directed;
+  const int n = static_cast<int>(mesh.vertices.size());
+  // Edges as sorted 64-bit keys (sorting beats a tree map by far on hull-sized meshes).
+  auto key = [](int a, int b) { return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b); };
+  std::vector<std::uint64_t> directed, undirected;
+  directed.reserve(3 * mesh.triangles.size());
+  undirected.reserve(3 * mesh.triangles.size());
   for (const auto& t : mesh.triangles) {
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) ++r.degenerate_triangles;
-    for (int k = 0; k < 3; ++k) ++directed[{t[k], t[(k + 1) % 3]}];
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[k], b = t[(k + 1) % 3];
+      directed.push_back(key(a, b));
+      // Low bit of the undirected key: whether it was seen as (min, max).
+      undirected.push_back((key(std::min(a, b), std::max(a, b)) << 1) | static_cast<std::uint64_t>(a < b));
+    }
   }
+  std::sort(directed.begin(), directed.end());
+  std::sort(undirected.begin(), undirected.end());
+  bool oriented = std::adjacent_find(directed.begin(), directed.end()) == directed.end();
   long long edges = 0;
-  bool oriented = true;
-  std::map<std::pair<int, int>, int> undirected;
-  for (const auto& [e, c] : directed) {
-    if (c > 1) oriented = false;
-    undirected[{std::min(e.first, e.second), std::max(e.first, e.second)}] += c;
-  }
-  for (const auto& [e, c] : undirected) {
+  for (size_t i = 0; i < undirected.size();) {
+    size_t j = i + 1;
+    while (j < undirected.size() && (undirected[j] >> 1) == (undirected[i] >> 1)) ++j;
+    const size_t c = j - i;
     ++edges;
     if (c == 1) ++r.boundary_edges;
     if (c > 2) ++r.nonmanifold_edges;
-    if (c == 2 && directed.count(e) && directed.count({e.second, e.first}) == 0) oriented = false;
+    if (c == 2 && (undirected[i] & 1) == (undirected[i + 1] & 1)) oriented = false;  // both the same way
+    i = j;
   }
-  // Vertex manifoldness: the triangles around a vertex form one fan (link is one path/cycle).
-  const int n = static_cast<int>(mesh.vertices.size());
-  std::vector<std::vector<std::pair<int, int>>> link(n);
+  // Vertex manifoldness: the triangles around a vertex form one fan (its link is connected).
+  std::vector<int> start(static_cast<size_t>(n) + 1, 0);
   for (const auto& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) link[t[k]].push_back({t[(k + 1) % 3], t[(k + 2) % 3]});
+    for (int k = 0; k < 3; ++k) ++start[static_cast<size_t>(t[k]) + 1];
+  std::partial_sum(start.begin(), start.end(), start.begin());
+  std::vector<std::pair<int, int>> link(3 * mesh.triangles.size());
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) link[static_cast<size_t>(fill[t[k]]++)] = {t[(k + 1) % 3], t[(k + 2) % 3]};
+  std::vector<int> ids;
+  long long used = 0;
   for (int v = 0; v < n; ++v) {
-    const auto& L = link[v];
-    if (L.empty()) continue;
-    // Union the link edges; manifold iff link is connected.
-    std::unordered_map<int, int> idx;
-    for (const auto& [a, b] : L) {
-      idx.emplace(a, static_cast<int>(idx.size()));
-      idx.emplace(b, static_cast<int>(idx.size()));
+    const int b0 = start[v], b1 = start[v + 1];
+    if (b0 == b1) continue;
+    ++used;
+    ids.clear();
+    auto slot = [&](int x) {
+      for (size_t i = 0; i < ids.size(); ++i)
+        if (ids[i] == x) return static_cast<int>(i);
+      ids.push_back(x);
+      return static_cast<int>(ids.size() - 1);
+    };
+    std::vector<std::pair<int, int>> local;
+    local.reserve(static_cast<size_t>(b1 - b0));
+    for (int i = b0; i < b1; ++i) {
+      const int x = slot(link[i].first);
+      local.push_back({x, slot(link[i].second)});
     }
-    Dsu d(static_cast<int>(idx.size()));
-    for (const auto& [a, b] : L) d.unite(idx[a], idx[b]);
+    Dsu d(static_cast<int>(ids.size()));
+    for (const auto& [x, y] : local) d.unite(x, y);
     int roots = 0;
-    for (int i = 0; i < static_cast<int>(idx.size()); ++i)
+    for (int i = 0; i < static_cast<int>(ids.size()); ++i)
       if (d.find(i) == i) ++roots;
     if (roots != 1) ++r.nonmanifold_vertices;
   }
@@ -143,8 +167,6 @@ MeshTopology analyse_topology(const Mesh& mesh) {
   r.closed = r.boundary_edges == 0 && r.nonmanifold_edges == 0 && !mesh.triangles.empty();
   r.manifold = r.nonmanifold_edges == 0 && r.nonmanifold_vertices == 0 && oriented &&
                r.degenerate_triangles == 0;
-  long long used = 0;
-  for (int v = 0; v < n; ++v) used += !link[v].empty();
   r.euler = used - edges + static_cast<long long>(mesh.triangles.size());
   return r;
 }
