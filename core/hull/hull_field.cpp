@@ -13,6 +13,15 @@ namespace tt::hull {
 namespace {
 constexpr double kNear = 1e-4;     // metres in front of the camera centre
 constexpr double kBehindPx = 1e6;  // value of a point behind a camera
+constexpr int kMaxOutliers = 15;
+
+/// Keeps a[0..m) as the m largest values seen, largest first; a[m - 1] is the m-th largest.
+inline void add_top(double* a, int m, double x) {
+  if (x <= a[m - 1]) return;
+  int i = m - 1;
+  for (; i > 0 && a[i - 1] < x; --i) a[i] = a[i - 1];
+  a[i] = x;
+}
 }  // namespace
 
 double box_sdf(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eigen::Vector3d& X) {
@@ -93,6 +102,9 @@ HullField::HullField(std::vector<Piece> pieces, double clip_m, const geometry::B
     const Eigen::JacobiSVD<Eigen::Matrix3d> svd(pr.piece_from_out.topLeftCorner<3, 3>());
     pr.scale = svd.singularValues()(0);
     pr.has_box = pc.box.valid();
+    if (pc.outlier_views < 0 || pc.outlier_views > kMaxOutliers || pc.outlier_views >= static_cast<int>(pc.views.size()))
+      input_error("hull: " + name + ": outlier_views must be in [0, views) (got " + std::to_string(pc.outlier_views) + ")");
+    pr.outliers = pc.outlier_views;
     if (pr.has_box) {
       pr.lo = pc.box.lo.cast<double>();
       pr.hi = pc.box.hi.cast<double>();
@@ -129,23 +141,24 @@ double HullField::view_px(int p, int v, const Eigen::Vector3d& X, double* depth)
   return static_cast<double>(pv.sil->sample(u, vv)) + extra;
 }
 
+
 double HullField::piece_value(int p, const Eigen::Vector3d& X, double stop_at) const {
   const Prepared& pr = prep_[static_cast<size_t>(p)];
-  double v = pr.has_box ? box_sdf(pr.lo, pr.hi, X) : -std::numeric_limits<double>::infinity();
-  if (v >= stop_at) return v;
+  const double b = pr.has_box ? box_sdf(pr.lo, pr.hi, X) : -std::numeric_limits<double>::infinity();
+  if (b >= stop_at) return b;
+  const int m = pr.outliers + 1;
+  double top[kMaxOutliers + 1];
+  std::fill(top, top + m, -std::numeric_limits<double>::infinity());
   const int nv = static_cast<int>(pr.views.size());
   for (int i = 0; i < nv; ++i) {
     double z = 0;
     const double px = view_px(p, i, X, &z);
     // Pixels to metres at the point's depth (the zero set is unchanged: each view is scaled by a
     // positive factor), so views at different distances and the box clip share one unit.
-    const double m = px * std::max(z, kNear) / pr.views[static_cast<size_t>(i)].f_eff;
-    if (m > v) {
-      v = m;
-      if (v >= stop_at) return v;
-    }
+    add_top(top, m, px * std::max(z, kNear) / pr.views[static_cast<size_t>(i)].f_eff);
+    if (top[m - 1] >= stop_at) return std::max(b, top[m - 1]);
   }
-  return v;
+  return std::max(b, top[m - 1]);
 }
 
 float HullField::value(const Eigen::Vector3d& Y) const {
@@ -160,30 +173,37 @@ float HullField::value(const Eigen::Vector3d& Y) const {
 
 BallClass HullField::classify_piece(int p, const Eigen::Vector3d& X, double r, double margin) const {
   const Prepared& pr = prep_[static_cast<size_t>(p)];
-  bool all_inside = true;
+  bool box_inside = true;
   if (pr.has_box) {
     const double b = box_sdf(pr.lo, pr.hi, X);
     if (b > r) return BallClass::kOutside;
-    if (b >= -r) all_inside = false;
+    if (b >= -r) box_inside = false;
   }
+  // Outside once more than `outliers` views prove the ball outside; inside when at most
+  // `outliers` views fail to prove it inside.
+  int n_out = 0, n_not_in = 0;
   const int nv = static_cast<int>(pr.views.size());
   for (int i = 0; i < nv; ++i) {
     const PreparedView& pv = pr.views[static_cast<size_t>(i)];
     const Eigen::Vector3d c = pv.P.leftCols<3>() * X + pv.P.col(3);
     const double z = c.z();
-    if (z + r <= kNear) return BallClass::kOutside;  // wholly behind the camera
+    if (z + r <= kNear) {  // wholly behind the camera
+      ++n_not_in;
+      if (++n_out > pr.outliers) return BallClass::kOutside;
+      continue;
+    }
     if (z - r <= kNear) {
-      all_inside = false;
+      ++n_not_in;
       continue;
     }
     // Displacement of the normalised projection over the ball: |Δ(x/z, y/z)| <= r (1 + |n|) / (z - r).
     const double n = std::hypot(c.x(), c.y()) / z;
     const double r_px = margin * pv.gain * pv.f_max * r * (1.0 + n) / (z - r) + 0.5;
     const double px = view_px(p, i, X);
-    if (px > r_px) return BallClass::kOutside;
-    if (px >= -r_px) all_inside = false;
+    if (px > r_px && ++n_out > pr.outliers) return BallClass::kOutside;
+    if (px >= -r_px) ++n_not_in;
   }
-  return all_inside ? BallClass::kInside : BallClass::kUnknown;
+  return box_inside && n_not_in <= pr.outliers ? BallClass::kInside : BallClass::kUnknown;
 }
 
 BallClass HullField::classify(const Eigen::Vector3d& Y, double r, double margin) const {
@@ -208,9 +228,12 @@ void HullField::values(const Eigen::Vector3d* Y, std::size_t n, float* out) cons
   std::vector<Eigen::Vector3d> X(n);
   std::vector<std::uint32_t> active;
   active.reserve(n);
+  std::vector<double> top;
   for (size_t p = 0; p < prep_.size(); ++p) {
     const Prepared& pr = prep_[p];
     active.clear();
+    const int m = pr.outliers + 1;
+    top.assign(n * static_cast<size_t>(m), -std::numeric_limits<double>::infinity());
     for (size_t i = 0; i < n; ++i) {
       X[i] = pr.piece_from_out.topLeftCorner<3, 3>() * Y[i] + pr.piece_from_out.topRightCorner<3, 1>();
       v[i] = pr.has_box ? box_sdf(pr.lo, pr.hi, X[i]) : -std::numeric_limits<double>::infinity();
@@ -222,13 +245,13 @@ void HullField::values(const Eigen::Vector3d* Y, std::size_t n, float* out) cons
       size_t keep = 0;
       for (const std::uint32_t i : active) {
         double z = 0;
-        const double m = view_px(static_cast<int>(p), k, X[i], &z) * std::max(z, kNear) * inv_f;
-        if (m > v[i]) v[i] = m;
-        if (v[i] < best[i]) active[keep++] = i;  // still below the running minimum: keep going
+        double* ti = top.data() + static_cast<size_t>(i) * m;
+        add_top(ti, m, view_px(static_cast<int>(p), k, X[i], &z) * std::max(z, kNear) * inv_f);
+        if (std::max(v[i], ti[m - 1]) < best[i]) active[keep++] = i;  // still below the running minimum: keep going
       }
       active.resize(keep);
     }
-    for (size_t i = 0; i < n; ++i) best[i] = std::min(best[i], v[i]);
+    for (size_t i = 0; i < n; ++i) best[i] = std::min(best[i], std::max(v[i], top[i * static_cast<size_t>(m) + m - 1]));
   }
   const bool extra = extra_box_.valid();
   for (size_t i = 0; i < n; ++i) {
@@ -243,6 +266,7 @@ void HullField::classify(const Eigen::Vector3d* Y, std::size_t n, double r, doub
   std::vector<std::uint8_t> inside(n, 0), unknown(n, 0), extra_inside(n, 1);
   std::vector<Eigen::Vector3d> X(n);
   std::vector<std::uint8_t> all_in(n);
+  std::vector<std::uint16_t> n_out(n), n_not_in(n);
   std::vector<std::uint32_t> active;
   active.reserve(n);
   std::vector<std::uint8_t> skip(n, 0);
@@ -260,6 +284,7 @@ void HullField::classify(const Eigen::Vector3d* Y, std::size_t n, double r, doub
       if (skip[i] || inside[i]) continue;
       X[i] = pr.piece_from_out.topLeftCorner<3, 3>() * Y[i] + pr.piece_from_out.topRightCorner<3, 1>();
       all_in[i] = 1;
+      n_out[i] = n_not_in[i] = 0;
       if (pr.has_box) {
         const double b = box_sdf(pr.lo, pr.hi, X[i]);
         if (b > rp) continue;  // outside this piece
@@ -267,6 +292,9 @@ void HullField::classify(const Eigen::Vector3d* Y, std::size_t n, double r, doub
       }
       active.push_back(static_cast<std::uint32_t>(i));
     }
+    // As classify_piece: outside once more than `outliers` views prove it, inside when at most
+    // `outliers` views fail to prove it inside.
+    const int k_out = pr.outliers;
     const int nv = static_cast<int>(pr.views.size());
     for (int k = 0; k < nv && !active.empty(); ++k) {
       const PreparedView& pv = pr.views[static_cast<size_t>(k)];
@@ -274,23 +302,27 @@ void HullField::classify(const Eigen::Vector3d* Y, std::size_t n, double r, doub
       for (const std::uint32_t i : active) {
         const Eigen::Vector3d c = pv.P.leftCols<3>() * X[i] + pv.P.col(3);
         const double z = c.z();
-        if (z + rp <= kNear) continue;  // wholly behind the camera: outside this piece
+        if (z + rp <= kNear) {  // wholly behind the camera
+          ++n_not_in[i];
+          if (++n_out[i] <= k_out) active[keep++] = i;
+          continue;
+        }
         if (z - rp <= kNear) {
-          all_in[i] = 0;
+          ++n_not_in[i];
           active[keep++] = i;
           continue;
         }
         const double nrm = std::hypot(c.x(), c.y()) / z;
         const double r_px = margin * pv.gain * pv.f_max * rp * (1.0 + nrm) / (z - rp) + 0.5;
         const double px = view_px(static_cast<int>(p), k, X[i]);
-        if (px > r_px) continue;  // outside this piece
-        if (px >= -r_px) all_in[i] = 0;
+        if (px >= -r_px) ++n_not_in[i];
+        if (px > r_px && ++n_out[i] > k_out) continue;  // outside this piece
         active[keep++] = i;
       }
       active.resize(keep);
     }
-    for (const std::uint32_t i : active) {  // survived every view of this piece
-      if (all_in[i]) inside[i] = 1;
+    for (const std::uint32_t i : active) {  // not proven outside by this piece
+      if (all_in[i] && n_not_in[i] <= k_out) inside[i] = 1;
       else unknown[i] = 1;
     }
   }

@@ -5,6 +5,7 @@
 // refinement, Eq. 7: P^b_i,t = P_i,t M_b(θ_t), here camera_from_piece = world_to_camera *
 // table_to_world_t * M_b(θ_t)). Its field at a point X of its frame is
 //     f_piece(X) = max( box_sdf(X), max_views sdf_view(project_view(X)) * z / f )
+// (with outlier_views = k: the (k+1)-th largest view value instead of the largest)
 // i.e. the signed silhouette distance (pixels, negative inside) turned into metres at the
 // point's depth, clipped to the piece's box (outside the box is outside). The union of pieces
 // (G = ∪_b G_b) is the minimum over pieces of f_piece evaluated at the point brought into each
@@ -36,6 +37,11 @@ struct Piece {
   Eigen::Matrix4d table0_from_piece = Eigen::Matrix4d::Identity();  // piece frame -> output frame
   geometry::Box3 box;  // in the piece frame; invalid (default) = find it from the views
   std::vector<View> views;
+  /// Views a point may fall outside of and still belong to the piece: the field takes the
+  /// (outlier_views + 1)-th largest view value instead of the largest (0 = the plain visual
+  /// hull). A few outliers keep a part whose registration is a little off in some frames (a
+  /// tracked bone) from being carved by its worst frames.
+  int outlier_views = 0;
 };
 
 /// A view prepared for fast evaluation (projection, distortion safety, scale).
@@ -96,6 +102,7 @@ class HullField {
   struct Prepared {
     Eigen::Matrix4d piece_from_out;
     double scale = 1;  // largest stretch of piece_from_out's linear part
+    int outliers = 0;  // Piece::outlier_views
     Eigen::Vector3d lo, hi;
     bool has_box = false;
     std::vector<PreparedView> views;

@@ -47,7 +47,11 @@ struct ProjectSettings {
   /// Where the subject moved (the initial hull needed a narrower window of frames), refinement
   /// carves with silhouettes grown by this much at the first iteration, shrinking linearly to
   /// none at the last.
-  double refine_grow_px = 6;
+  double refine_grow_px = 3;
+  /// Refinement: a point stays in a bone's hull when at most this many of the bone's views
+  /// (frames x cameras) see it outside their silhouette, so a frame whose tracked pose is a
+  /// little off does not carve the bone (refine::RefineOptions::outlier_views).
+  int outlier_views = 2;
   int model_triangles = 40000;  // hull meshes are simplified (QEM) to this many triangles before skinning; 0 = keep
 };
 

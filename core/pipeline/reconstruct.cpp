@@ -325,7 +325,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
     ctx.check_stop();
     const fs::path dir = project.iteration_dir(k);
     const std::string stamp = hash_text(prev_stamp + "iter" + std::to_string(k) + S.optimizer + options.backend +
-                                         std::to_string(S.refine_grow_px));
+                                         std::to_string(S.refine_grow_px) + "/" + std::to_string(S.outlier_views));
     json it_timing;
     if (stamps.fresh("iter_" + std::to_string(k), stamp, {dir / "poses.json", dir / "rest.ply", dir / "energy.json"})) {
       poses = load_poses(dir / "poses.json", placed.skeleton);
@@ -358,7 +358,9 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
       // tracker drift on a fat model).
       const double refine_grow = moved && S.iterations > 1 ? S.refine_grow_px * static_cast<double>(S.iterations - k) / (S.iterations - 1) : 0.0;
       it_timing["refine_grow_px"] = refine_grow;
-      const auto pieces = refine::bone_pieces(model, poses, cap, refine_grow > 0.25 ? grown_set(sils, refine_grow) : sils);
+      refine::RefineOptions ropt;
+      ropt.outlier_views = S.outlier_views;
+      const auto pieces = refine::bone_pieces(model, poses, cap, refine_grow > 0.25 ? grown_set(sils, refine_grow) : sils, ropt);
       const geometry::Mesh refined = hull::extract(pieces, hopt, ctx);
       it_timing["refine_hull"] = since(tt0);
       model = skin(refined, poses[0], nullptr);

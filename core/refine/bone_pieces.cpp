@@ -1,5 +1,7 @@
 #include "core/refine/bone_pieces.hpp"
 
+#include <algorithm>
+
 #include "core/util/error.hpp"
 
 namespace tt::refine {
@@ -64,6 +66,7 @@ std::vector<hull::Piece> bone_pieces(const body::SkinnedModel& model, const std:
     std::vector<Eigen::Matrix4d> per_frame;
     for (int t : sils.frames) per_frame.push_back(M[static_cast<size_t>(t)][static_cast<size_t>(b)]);
     add_views(p, cap, sils, per_frame);
+    p.outlier_views = std::min(opt.outlier_views, static_cast<int>(p.views.size()) - 1);
     pieces.push_back(std::move(p));
   }
   if (pieces.empty()) input_error("refine: no bone has vertices of weight >= tau");

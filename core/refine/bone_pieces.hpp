@@ -24,6 +24,9 @@ struct RefineOptions {
   /// the previous model lost (carved away by motion) can grow back once it is tracked.
   double segment_radius_m = 0.06;
   double leaf_extension = 1.8;
+  /// Views each bone's hull may disagree with (hull::Piece::outlier_views): a point stays when
+  /// at most this many of the bone's views see it outside their silhouette.
+  int outlier_views = 0;
 };
 
 /// One hull piece per bone that has enough vertices of weight >= τ (bone frame, its views over

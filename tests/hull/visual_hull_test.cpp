@@ -84,6 +84,38 @@ TEST(VisualHull, SphereFromSixteenCamerasWithinQuarterVoxel) {
   EXPECT_LT(st.box.size().maxCoeff(), 2 * r + 0.25);
 }
 
+TEST(VisualHull, OutlierViewsKeepWhatAFewMisregisteredViewsWouldCarve) {
+  // Two of sixteen views see the sphere shrunk by 20 % (a part whose tracked pose is off in a
+  // couple of frames): the plain hull is carved by them, one that lets each point disagree with
+  // two views is the sphere again, and its bounds still hold (no surface cell missed).
+  const Vector3d c(0.1, -0.05, 1.0);
+  const double r = 0.3, voxel = 0.01;
+  hull::Piece p = sphere_piece(c, r, 16);
+  for (int bad : {3, 9}) {
+    const hull::Piece small = sphere_piece(c, 0.8 * r, 16);
+    p.views[static_cast<size_t>(bad)] = small.views[static_cast<size_t>(bad)];
+  }
+  hull::Options opt;
+  opt.voxel_m = voxel;
+  hull::Stats st0, st2, st1;
+  const geometry::Mesh carved = hull::extract({p}, opt, {}, &st0);
+  p.outlier_views = 2;
+  const geometry::Mesh kept = hull::extract({p}, opt, {}, &st2);
+  p.outlier_views = 1;  // one of the two bad views still carves
+  const geometry::Mesh half = hull::extract({p}, opt, {}, &st1);
+  expect_closed_manifold(kept);
+  expect_closed_manifold(carved);
+  const double e0 = mean_radial_error(carved, c, r), e2 = mean_radial_error(kept, c, r), e1 = mean_radial_error(half, c, r);
+  std::printf("[outliers] mean |r - R|: plain %.2f mm, one outlier %.2f mm, two outliers %.2f mm\n", e0 * 1e3, e1 * 1e3, e2 * 1e3);
+  EXPECT_GT(e0, 0.1 * r);     // carved well inside (the bad views' sphere is 0.2 r smaller)
+  EXPECT_GT(e1, 2 * e2);
+  EXPECT_LT(e2, voxel / 2);   // fourteen good views: a little looser than the sixteen-view hull
+  EXPECT_EQ(st2.closure_cells, 0);
+  EXPECT_EQ(st1.closure_cells, 0);
+  p.outlier_views = 16;  // as many as there are views: an error
+  EXPECT_THROW(hull::extract({p}, opt, {}), InputError);
+}
+
 TEST(VisualHull, BoxFromThreeAxisViewsIsTheBox) {
   const Vector3d lo(-0.1, 0.2, 0.0), hi(0.3, 0.5, 0.2), c = 0.5 * (lo + hi);
   const double voxel = 0.01, dist = 100.0, f = dist * 500 / 0.6;  // far away: orthographic-like
