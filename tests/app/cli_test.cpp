@@ -131,6 +131,19 @@ TEST(Cli, ReconstructEndToEndOnSmallCapture) {
   const CliRun em = run("eval " + (proj / "sfs_hull.ply").string() + " " + cap.string());
   ASSERT_EQ(em.status, 0) << em.out;
   EXPECT_TRUE(nlohmann::json::parse(em.out)["heldout_jaccard"]["mesh"].is_number());
+  // A refinement setting reruns the iterations only (the steps before them are reused) and is
+  // recorded in project.json.
+  const CliRun changed = run("reconstruct " + cap.string() + " --out " + proj.string() +
+                          " --iterations 1 --voxel-mm 12 --texture-size 256 --outlier-views 0 --json --quiet");
+  ASSERT_EQ(changed.status, 0) << changed.out;
+  const auto rep3 = nlohmann::json::parse(changed.out.substr(changed.out.find('{')));
+  const auto reused3 = rep3["reused_steps"].get<std::vector<std::string>>();
+  for (const char* step : {"sfs", "initial_hull", "fit", "skin"})
+    EXPECT_NE(std::find(reused3.begin(), reused3.end(), step), reused3.end()) << step;
+  EXPECT_EQ(std::find(reused3.begin(), reused3.end(), "iter_1"), reused3.end());
+  std::ifstream pj(proj / "project.json");
+  const auto settings = nlohmann::json::parse(pj)["settings"];
+  EXPECT_EQ(settings["outlier_views"], 0) << settings.dump();
 }
 
 // The initial hull's frames: every frame for a still subject (the paper's choice, its rigid hull
