@@ -138,6 +138,7 @@ MeshTopology analyse_topology(const Mesh& mesh) {
   for (const auto& t : mesh.triangles)
     for (int k = 0; k < 3; ++k) link[static_cast<size_t>(fill[t[k]]++)] = {t[(k + 1) % 3], t[(k + 2) % 3]};
   std::vector<int> ids;
+  std::vector<std::pair<int, int>> local;  // the link of one vertex, in slots of ids
   long long used = 0;
   for (int v = 0; v < n; ++v) {
     const int b0 = start[v], b1 = start[v + 1];
@@ -150,8 +151,7 @@ MeshTopology analyse_topology(const Mesh& mesh) {
       ids.push_back(x);
       return static_cast<int>(ids.size() - 1);
     };
-    std::vector<std::pair<int, int>> local;
-    local.reserve(static_cast<size_t>(b1 - b0));
+    local.clear();
     for (int i = b0; i < b1; ++i) {
       const int x = slot(link[i].first);
       local.push_back({x, slot(link[i].second)});

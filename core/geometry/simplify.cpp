@@ -266,13 +266,33 @@ Simplifier::Simplifier(const Mesh& in, const SimplifyOptions& opts, const std::v
     }
 }
 
+/// Throws tt::InputError for a negative target, a colour count that differs from the vertex
+/// count or a triangle index out of range (checked once per simplify() call; the internal
+/// passes work on meshes built from a checked one).
+void validate(const Mesh& in, const SimplifyOptions& opts) {
+  const size_t nv = in.vertices.size();
+  if (opts.target_triangles < 0)
+    input_error("simplify: target_triangles must be >= 0 (got " + std::to_string(opts.target_triangles) + ")");
+  if (!in.colors.empty() && in.colors.size() != nv)
+    input_error("simplify: mesh has " + std::to_string(in.colors.size()) + " colours for " + std::to_string(nv) + " vertices");
+  for (size_t f = 0; f < in.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if (in.triangles[f][k] < 0 || static_cast<size_t>(in.triangles[f][k]) >= nv)
+        input_error("simplify: triangle " + std::to_string(f) + " has vertex index " + std::to_string(in.triangles[f][k]) +
+                    " out of range (" + std::to_string(nv) + " vertices)");
+}
+
+/// Adds the collapse counts and the largest error of one pass to a running total.
+void add_counts(SimplifyStats& total, const SimplifyStats& pass) {
+  total.collapses += pass.collapses;
+  total.rejected_topology += pass.rejected_topology;
+  total.rejected_geometry += pass.rejected_geometry;
+  total.rejected_error += pass.rejected_error;
+  total.max_error_m = std::max(total.max_error_m, pass.max_error_m);
+}
+
 void Simplifier::load(const Mesh& in) {
   const int nv = static_cast<int>(in.vertices.size());
-  if (opts_.target_triangles < 0)
-    input_error("simplify: target_triangles must be >= 0 (got " + std::to_string(opts_.target_triangles) + ")");
-  if (!in.colors.empty() && static_cast<int>(in.colors.size()) != nv)
-    input_error("simplify: mesh has " + std::to_string(in.colors.size()) + " colours for " +
-                std::to_string(nv) + " vertices");
   Box3 box = bounding_box(in.vertices);
   if (box.valid()) offset_ = box.center().cast<double>();
   vd_.resize(nv);
@@ -289,10 +309,6 @@ void Simplifier::load(const Mesh& in) {
   tri_.reserve(in.triangles.size());
   for (size_t f = 0; f < in.triangles.size(); ++f) {
     const Tri& t = in.triangles[f];
-    for (int k = 0; k < 3; ++k)
-      if (t[k] < 0 || t[k] >= nv)
-        input_error("simplify: triangle " + std::to_string(f) + " has vertex index " + std::to_string(t[k]) +
-                    " out of range (" + std::to_string(nv) + " vertices)");
     if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0]) {  // no area, no edge structure: dropped
       for (int k = 0; k < 3; ++k) locked_[t[k]] = 1;
       continue;
@@ -674,8 +690,9 @@ Mesh simplify(const Mesh& in, const SimplifyOptions& opts, SimplifyStats* stats)
   // the seams free to move. The split does not depend on the number of threads.
   constexpr int kSlabs = 8;
   constexpr double kSlabShare = 2.0;
+  validate(in, opts);
   const size_t nt = in.triangles.size(), nv = in.vertices.size();
-  if (opts.target_triangles < 0 || nt < 200000 || nt < 4 * static_cast<size_t>(opts.target_triangles)) {
+  if (nt < 200000 || nt < 4 * static_cast<size_t>(opts.target_triangles)) {
     Simplifier s(in, opts);
     SimplifyStats st;
     s.run(&st);
@@ -684,13 +701,6 @@ Mesh simplify(const Mesh& in, const SimplifyOptions& opts, SimplifyStats* stats)
     if (stats) *stats = st;
     return out;
   }
-  for (size_t f = 0; f < nt; ++f)
-    for (int k = 0; k < 3; ++k)
-      if (in.triangles[f][k] < 0 || static_cast<size_t>(in.triangles[f][k]) >= nv)
-        input_error("simplify: triangle " + std::to_string(f) + " has vertex index " + std::to_string(in.triangles[f][k]) +
-                    " out of range (" + std::to_string(nv) + " vertices)");
-  if (!in.colors.empty() && in.colors.size() != nv)
-    input_error("simplify: mesh has " + std::to_string(in.colors.size()) + " colours for " + std::to_string(nv) + " vertices");
   const Box3 box = bounding_box(in.vertices);
   int axis = 0;
   box.size().maxCoeff(&axis);
@@ -754,11 +764,7 @@ Mesh simplify(const Mesh& in, const SimplifyOptions& opts, SimplifyStats* stats)
   st.input_triangles = static_cast<int>(nt);
   st.input_vertices = static_cast<int>(nv);
   for (Part& part : parts) {
-    st.collapses += part.stats.collapses;
-    st.rejected_topology += part.stats.rejected_topology;
-    st.rejected_geometry += part.stats.rejected_geometry;
-    st.rejected_error += part.stats.rejected_error;
-    st.max_error_m = std::max(st.max_error_m, part.stats.max_error_m);
+    add_counts(st, part.stats);
     std::vector<int> to_merged(part.mesh.vertices.size());
     for (size_t i = 0; i < part.mesh.vertices.size(); ++i) {
       int& m = index[static_cast<size_t>(part.global[i])];
@@ -784,11 +790,7 @@ Mesh simplify(const Mesh& in, const SimplifyOptions& opts, SimplifyStats* stats)
   SimplifyStats last;
   s.run(&last);
   Mesh out = s.output(in);
-  st.collapses += last.collapses;
-  st.rejected_topology += last.rejected_topology;
-  st.rejected_geometry += last.rejected_geometry;
-  st.rejected_error += last.rejected_error;
-  st.max_error_m = std::max(st.max_error_m, last.max_error_m);
+  add_counts(st, last);
   st.passes = 1 + last.passes;
   st.output_triangles = last.output_triangles;
   st.output_vertices = static_cast<int>(out.vertices.size());

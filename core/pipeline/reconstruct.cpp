@@ -98,10 +98,9 @@ static silhouette::SilhouetteSet grown_set(const silhouette::SilhouetteSet& sils
 
 /// The silhouettes of the frames from 0 on while the table has turned at most span_deg from
 /// frame 0 (at least two frames; every frame when span_deg >= 360). `all` holds every frame of
-/// the capture, in order.
-static silhouette::SilhouetteSet frame_window(const capture::Capture& cap, const silhouette::SilhouetteSet& all, double span_deg) {
+/// the capture, in order; steps_deg are the capture's turntable steps (TurntableMotion).
+static silhouette::SilhouetteSet frame_window(const std::vector<double>& steps, const silhouette::SilhouetteSet& all, double span_deg) {
   if (span_deg >= 360 || all.frames.size() < 3) return all;
-  const std::vector<double> steps = capture::estimate_turntable_motion(cap).steps_deg;
   std::vector<size_t> keep = {0};
   double turned = 0;
   for (size_t i = 1; i < all.frames.size(); ++i) {
@@ -195,6 +194,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
     // every frame for a still subject (the paper's choice), fewer where motion would carve
     // limbs away.
     const silhouette::SilhouetteSet grown = grown_set(sils, S.grow_px);
+    const std::vector<double> steps = capture::estimate_turntable_motion(cap).steps_deg;
     hull::Options coarse = hopt;
     coarse.voxel_m = std::max(hopt.voxel_m, 0.01);
     std::vector<double> spans = {360.0, 180.0, 90.0};
@@ -206,7 +206,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
     // still tells whether the subject moved.
     const size_t tests = spans.size() == 1 ? 1 : spans.size() - 1;
     for (size_t i = 0; i < tests; ++i) {
-      const silhouette::SilhouetteSet w = frame_window(cap, grown, spans[i]);
+      const silhouette::SilhouetteSet w = frame_window(steps, grown, spans[i]);
       const geometry::Mesh h = hull::extract({hull::capture_piece(cap, w)}, coarse, ctx);
       const double cov = rigid_coverage(cap, sils, w, h);
       tried.push_back({{"span_deg", spans[i]}, {"frames", w.frames.size()}, {"coverage", cov}});
@@ -215,7 +215,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
         break;
       }
     }
-    const silhouette::SilhouetteSet window = frame_window(cap, grown, chosen);
+    const silhouette::SilhouetteSet window = frame_window(steps, grown, chosen);
     initial = hull::extract({hull::capture_piece(cap, window)}, hopt, ctx);
     write_json_atomic(project.path("initial_hull.json"), {{"span_deg", chosen}, {"frames", window.frames}, {"tried", tried}});
     geometry::write_ply(project.path("initial_hull.ply"), initial);
