@@ -52,6 +52,11 @@ struct ProjectSettings {
   /// (frames x cameras) see it outside their silhouette, so a frame whose tracked pose is a
   /// little off does not carve the bone (refine::RefineOptions::outlier_views).
   int outlier_views = 2;
+  /// Silhouette fit (refine::fit_to_silhouettes): after each refinement the rest shape is
+  /// fitted to every silhouette at the tracked poses, and after the last one this many cycles of
+  /// (fit, full-resolution tracking pass) fit shape and poses alternately. 0 = neither (the
+  /// paper's method as it is).
+  int fit_cycles = 3;
   int model_triangles = 40000;  // hull meshes are simplified (QEM) to this many triangles before skinning; 0 = keep
 };
 

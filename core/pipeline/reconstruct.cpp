@@ -19,6 +19,7 @@
 #include "core/pipeline/plot.hpp"
 #include "core/pipeline/stages.hpp"
 #include "core/refine/bone_pieces.hpp"
+#include "core/refine/silhouette_fit.hpp"
 #include "core/silhouette/capture_silhouettes.hpp"
 #include "core/track/silhouette_renderer.hpp"
 #include "core/track/tracker.hpp"
@@ -70,6 +71,11 @@ json topology_json(const geometry::Mesh& m) {
   const auto t = geometry::analyse_topology(m);
   return {{"vertices", m.vertices.size()}, {"triangles", m.triangles.size()}, {"closed", t.closed},
           {"manifold", t.manifold}, {"components", t.components}};
+}
+
+json fit_json(const refine::SilhouetteFitResult& r, double seconds) {
+  return {{"xor_px", r.xor_per_round}, {"rounds_kept", r.rounds_kept}, {"mean_move_mm", 1000.0 * r.mean_move_m},
+          {"seconds", seconds}};
 }
 
 }  // namespace
@@ -325,7 +331,8 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
     ctx.check_stop();
     const fs::path dir = project.iteration_dir(k);
     const std::string stamp = hash_text(prev_stamp + "iter" + std::to_string(k) + S.optimizer + options.backend +
-                                         std::to_string(S.refine_grow_px) + "/" + std::to_string(S.outlier_views));
+                                         std::to_string(S.refine_grow_px) + "/" + std::to_string(S.outlier_views) +
+                                         (S.fit_cycles > 0 ? "/fit" : ""));
     json it_timing;
     if (stamps.fresh("iter_" + std::to_string(k), stamp, {dir / "poses.json", dir / "rest.ply", dir / "energy.json"})) {
       poses = load_poses(dir / "poses.json", placed.skeleton);
@@ -364,6 +371,17 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
       const geometry::Mesh refined = hull::extract(pieces, hopt, ctx);
       it_timing["refine_hull"] = since(tt0);
       model = skin(refined, poses[0], nullptr);
+      if (S.fit_cycles > 0) {
+        // The carved union is a few millimetres off wherever the tracked motion was: the rest
+        // shape is fitted to every silhouette at the tracked poses before the next tracking.
+        const auto tf0 = Clock::now();
+        refine::SilhouetteFitOptions fo;
+        fo.rounds = 4;
+        fo.max_total_m = 0.012;
+        const refine::SilhouetteFitResult fr = refine::fit_to_silhouettes(model, poses, cap, sils, fo, ctx);
+        model = fr.model;
+        it_timing["silhouette_fit"] = fit_json(fr, since(tf0));
+      }
       it_timing["refine"] = since(tt0);
       save_poses(dir / "poses.json", placed.skeleton, poses);
       geometry::write_ply(dir / "mesh.ply", refined);
@@ -385,30 +403,56 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   }
   timing["iterations"] = timing_iter;
   // The last refinement changed the model after its poses were tracked: one more tracking pass
-  // poses the final model itself (its poses are the ones exported and evaluated).
-  json final_energy;
+  // poses the final model itself (its poses are the ones exported and evaluated). With
+  // fit_cycles, the rest shape and the poses are first fitted alternately to every silhouette:
+  // cycles of (silhouette fit, short full-resolution tracking pass), the last pass being the
+  // final one.
+  json final_energy, fit_cycles = json::array();
   std::vector<double> sil_per_frame;  // E_sil of each frame, final model at its final poses
   if (S.iterations > 0) {
     ctx.check_stop();
     const auto tt0 = Clock::now();
-    const std::string stamp = hash_text(prev_stamp + "final_track");
-    if (stamps.fresh("final_track", stamp, {project.path("final/poses.json"), project.path("final/energy.json")})) {
-      poses = load_poses(project.path("final/poses.json"), placed.skeleton);
-      const json fe = read_json(project.path("final/energy.json"));
+    const std::string stamp = hash_text(prev_stamp + "final_track" + std::to_string(S.fit_cycles));
+    const fs::path fin = project.path("final");
+    if (stamps.fresh("final_track", stamp, {fin / "poses.json", fin / "energy.json", fin / "rest.ply", fin / "weights.json"})) {
+      poses = load_poses(fin / "poses.json", placed.skeleton);
+      model = load_skinned_model(fin);
+      const json fe = read_json(fin / "energy.json");
       final_energy = fe.at("after_track");
       sil_per_frame = fe.value("sil_per_frame", std::vector<double>{});
+      fit_cycles = fe.value("silhouette_fit", json::array());
     } else {
-      JobContext sub = ctx;
-      sub.on_progress = [&](const ProgressInfo& p) { ctx.report(0.9 + 0.05 * p.fraction, "track", "final model: " + p.message); };
-      track::TrackOptions fopt = topt;
-      fopt.fast.pyramid = {1};  // the poses are close already: full resolution only
-      const track::TrackResult tr = track::track(model, tin, poses, fopt, sub);
-      poses = tr.poses;
+      track::TrackResult tr;
+      const int passes = std::max(S.fit_cycles, 1);
+      for (int c = 1; c <= passes; ++c) {
+        const bool last = c == passes;
+        if (S.fit_cycles > 0) {
+          ctx.check_stop();
+          const auto tf0 = Clock::now();
+          ctx.report(0.9, "refine", "silhouette fit " + std::to_string(c) + "/" + std::to_string(S.fit_cycles));
+          const refine::SilhouetteFitResult fr = refine::fit_to_silhouettes(model, poses, cap, sils, {}, ctx);
+          model = fr.model;
+          fit_cycles.push_back(fit_json(fr, since(tf0)));
+        }
+        JobContext sub = ctx;
+        sub.on_progress = [&](const ProgressInfo& p) { ctx.report(0.9 + 0.05 * p.fraction, "track", "final model: " + p.message); };
+        track::TrackOptions fopt = topt;
+        fopt.fast.pyramid = {1};  // the poses are close already: full resolution only
+        if (!last) {  // between fits a short pass (the poses move little); the last runs to convergence
+          fopt.fast.iterations = 3;
+          fopt.powell.max_iterations = 2;
+        }
+        const auto tq = Clock::now();
+        tr = track::track(model, tin, poses, fopt, sub);
+        poses = tr.poses;
+        if (!fit_cycles.empty()) fit_cycles.back()["track_seconds"] = since(tq);
+      }
       final_energy = terms_json(tr.final);
       sil_per_frame = tr.final_sil_per_frame;
-      save_poses(project.path("final/poses.json"), model.skeleton, poses);
-      write_json_atomic(project.path("final/energy.json"),
-                        {{"initial", terms_json(tr.initial)}, {"after_track", final_energy}, {"sil_per_frame", sil_per_frame}});
+      save_skinned_model(fin, model);
+      save_poses(fin / "poses.json", model.skeleton, poses);
+      write_json_atomic(fin / "energy.json", {{"initial", terms_json(tr.initial)}, {"after_track", final_energy},
+                                              {"sil_per_frame", sil_per_frame}, {"silhouette_fit", fit_cycles}});
       stamps.set("final_track", stamp);
     }
     timing["final_track"] = since(tt0);
@@ -416,6 +460,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
       on_snapshot({"track", S.iterations + 1, std::make_shared<const body::SkinnedModel>(model),
                    std::make_shared<const std::vector<Eigen::VectorXd>>(poses)});
   }
+  report["silhouette_fit"] = fit_cycles;
   save_skinned_model(project.path("final"), model);
   save_poses(project.path("final/poses.json"), model.skeleton, poses);
   const geometry::Mesh final_mesh = body::pose_mesh(model, poses[0]);

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "core/pipeline/project.hpp"
 #include "tests/export/validator.hpp"
 #include "tests/test_support.hpp"
 
@@ -96,6 +97,13 @@ TEST(Cli, ReconstructEndToEndOnSmallCapture) {
   EXPECT_TRUE(rep["model"]["manifold"].get<bool>());
   EXPECT_EQ(rep["model"]["components"], 1);
   EXPECT_GT(rep["heldout_jaccard"]["refined"].get<double>(), 0.5);
+  // The final silhouette fit: one entry per cycle, each summed XOR no higher than at its start.
+  ASSERT_EQ(rep["silhouette_fit"].size(), static_cast<size_t>(tt::pipeline::ProjectSettings{}.fit_cycles)) << rep["silhouette_fit"].dump();
+  for (const auto& c : rep["silhouette_fit"]) {
+    const auto x = c["xor_px"].get<std::vector<long long>>();
+    ASSERT_FALSE(x.empty());
+    EXPECT_LE(x.back(), x.front());
+  }
   for (const char* f : {"report.json", "model.ply", "model.glb", "initial_hull.ply", "skeleton.json", "iter_01/poses.json",
                         "plots/energy.png", "plots/heldout_jaccard.png", "distance_to_gt.ply"})
     EXPECT_TRUE(tt::test::fs::exists(proj / f)) << f;
@@ -122,7 +130,7 @@ TEST(Cli, ReconstructEndToEndOnSmallCapture) {
   ASSERT_EQ(again.status, 0) << again.out;
   const auto rep2 = nlohmann::json::parse(again.out.substr(again.out.find('{')));
   const auto reused = rep2["reused_steps"].get<std::vector<std::string>>();
-  for (const char* step : {"sfs", "initial_hull", "fit", "skin", "iter_1"})
+  for (const char* step : {"sfs", "initial_hull", "fit", "skin", "iter_1", "final_track"})
     EXPECT_NE(std::find(reused.begin(), reused.end(), step), reused.end()) << step;
   // eval on the project and on a mesh
   const CliRun ev = run("eval " + proj.string() + " " + cap.string());
@@ -134,7 +142,7 @@ TEST(Cli, ReconstructEndToEndOnSmallCapture) {
   // A refinement setting reruns the iterations only (the steps before them are reused) and is
   // recorded in project.json.
   const CliRun changed = run("reconstruct " + cap.string() + " --out " + proj.string() +
-                          " --iterations 1 --voxel-mm 12 --texture-size 256 --outlier-views 0 --json --quiet");
+                          " --iterations 1 --voxel-mm 12 --texture-size 256 --outlier-views 0 --fit-cycles 0 --json --quiet");
   ASSERT_EQ(changed.status, 0) << changed.out;
   const auto rep3 = nlohmann::json::parse(changed.out.substr(changed.out.find('{')));
   const auto reused3 = rep3["reused_steps"].get<std::vector<std::string>>();
@@ -144,6 +152,8 @@ TEST(Cli, ReconstructEndToEndOnSmallCapture) {
   std::ifstream pj(proj / "project.json");
   const auto settings = nlohmann::json::parse(pj)["settings"];
   EXPECT_EQ(settings["outlier_views"], 0) << settings.dump();
+  EXPECT_EQ(settings["fit_cycles"], 0) << settings.dump();
+  EXPECT_TRUE(rep3["silhouette_fit"].empty());
 }
 
 // The initial hull's frames: every frame for a still subject (the paper's choice, its rigid hull

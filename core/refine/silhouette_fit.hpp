@@ -1,0 +1,45 @@
+#pragma once
+// Silhouette fit of the rest shape: after the last refinement (a union of carved hulls, so a few
+// millimetres off wherever the tracked motion was), every rest vertex moves along its normal so
+// that the model, posed by the tracked angles of every frame, matches all the reconstruct
+// silhouettes at once. The outline vertices of each rendered view (normal across the viewing
+// ray, on the rendered outline) measure their image distance to the observed outline (the
+// silhouette's signed distance field, sub-pixel), turned into metres by their depth; each
+// vertex takes the mean over the views where it is on the outline, a smoothness term spreads it
+// over the surface (and to the vertices no view saw on an outline), and a round is kept only
+// when the summed XOR of Eq. 4 falls. Topology, skinning weights and UVs are unchanged.
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/body/skinning.hpp"
+#include "core/capture/capture.hpp"
+#include "core/silhouette/capture_silhouettes.hpp"
+#include "core/util/job.hpp"
+
+namespace tt::refine {
+
+struct SilhouetteFitOptions {
+  int rounds = 4;                 // measure-and-move rounds
+  double max_step_m = 0.004;      // largest move of one vertex in one round
+  double max_total_m = 0.012;     // largest total move of one vertex from its start
+  double clamp_px = 6.0;          // image distances beyond this count as this (occlusions, gaps)
+  double max_normal_dot = 0.35;   // |n . ray| below this for an outline vertex
+  double smooth = 2.0;            // weight of the smoothness term (per edge) against one view
+  int smooth_iterations = 30;     // Jacobi iterations of the smoothing solve
+};
+
+struct SilhouetteFitResult {
+  body::SkinnedModel model;
+  std::vector<long long> xor_per_round;  // summed XOR pixels before round 1, then after each kept round
+  int rounds_kept = 0;
+  double mean_move_m = 0;                // mean |total move| over the vertices
+};
+
+/// Fits model.rest to the silhouettes of `sils` (its cameras and frames) posed by poses (one per
+/// capture frame). Checks the stop token between rounds.
+SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const std::vector<Eigen::VectorXd>& poses,
+                                       const capture::Capture& cap, const silhouette::SilhouetteSet& sils,
+                                       const SilhouetteFitOptions& opt, const JobContext& ctx);
+
+}  // namespace tt::refine
