@@ -90,7 +90,7 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
           if (!on_outline(buf.mask, static_cast<int>(std::lround(uv.x())), static_cast<int>(std::lround(uv.y())))) continue;
           const Eigen::Vector3d X = posed.vertices[k].cast<double>();
           const Eigen::Vector3d n = normals[k].cast<double>();
-          const Eigen::Vector3d ray = (M.topLeftCorner<3, 3>() * X + M.topRightCorner<3, 1>()).normalized();
+          const Eigen::Vector3d ray = (R * X + M.topRightCorner<3, 1>()).normalized();
           if (std::abs((R * n).dot(ray)) > opt.max_normal_dot) continue;
           Eigen::Vector2d uv2;
           if (!projector.project(X + 0.001 * n, uv2)) continue;
