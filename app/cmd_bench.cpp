@@ -340,7 +340,7 @@ Child run_self(const std::vector<std::string>& args) {
   return c;
 }
 
-const char* kStages[] = {"segment", "sfs_hull", "initial_hull", "fit", "skin", "texture", "export", "total"};
+const char* kStages[] = {"segment", "sfs_hull", "initial_hull", "fit", "skin", "final_track", "texture", "export", "total"};
 
 /// `turntable reconstruct` on a capture, `runs` times (fresh project, no reuse): medians.
 json bench_reconstruct(const fs::path& cap, const fs::path& proj_root, int iterations, int runs,
@@ -416,7 +416,7 @@ std::string markdown(const json& b) {
   const std::pair<const char*, const char*> rows[] = {
       {"segment", ""},      {"initial_hull", ""}, {"sfs_hull", ""},  {"fit", ""},
       {"skin", ""},         {"track_per_iteration", "16 min (960 s)"}, {"refine_per_iteration", "2 min (120 s)"},
-      {"texture", ""},      {"export", ""},       {"total", ""}};
+      {"final_track", ""},  {"texture", ""},      {"export", ""},       {"total", ""}};
   for (const auto& [k, paper] : rows)
     md << "| " << k << " | " << cell(seconds_of(p, k)) << " | " << (*paper ? paper : "—") << " |\n";
   md << "| peak resident memory | " << cell(num(p, "peak_rss_mb"), "%.0f MB") << " | — |\n\n";
