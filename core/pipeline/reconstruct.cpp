@@ -73,6 +73,20 @@ json topology_json(const geometry::Mesh& m) {
           {"manifold", t.manifold}, {"components", t.components}};
 }
 
+/// Frames whose E_sil is more than twice the median of all frames (worst first, at most 3).
+std::vector<int> outlier_frames(const std::vector<double>& sil) {
+  if (sil.size() < 3) return {};
+  std::vector<double> sorted = sil;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double med = sorted[sorted.size() / 2];
+  std::vector<int> out;
+  for (size_t t = 0; t < sil.size(); ++t)
+    if (sil[t] > 2.0 * med) out.push_back(static_cast<int>(t));
+  std::sort(out.begin(), out.end(), [&](int a, int b) { return sil[static_cast<size_t>(a)] > sil[static_cast<size_t>(b)]; });
+  if (out.size() > 3) out.resize(3);
+  return out;
+}
+
 json fit_json(const refine::SilhouetteFitResult& r, double seconds) {
   return {{"xor_px", r.xor_per_round}, {"rounds_kept", r.rounds_kept}, {"mean_move_mm", 1000.0 * r.mean_move_m},
           {"seconds", seconds}};
@@ -407,7 +421,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   // fit_cycles, the rest shape and the poses are first fitted alternately to every silhouette:
   // cycles of (silhouette fit, short full-resolution tracking pass), the last pass being the
   // final one.
-  json final_energy, fit_cycles = json::array();
+  json final_energy, fit_cycles = json::array(), restarts_report = json::array();
   std::vector<double> sil_per_frame;  // E_sil of each frame, final model at its final poses
   if (S.iterations > 0) {
     ctx.check_stop();
@@ -421,6 +435,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
       final_energy = fe.at("after_track");
       sil_per_frame = fe.value("sil_per_frame", std::vector<double>{});
       fit_cycles = fe.value("silhouette_fit", json::array());
+      restarts_report = fe.value("restarts", json::array());
     } else {
       track::TrackResult tr;
       const int passes = std::max(S.fit_cycles, 1);
@@ -447,12 +462,44 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
         poses = tr.poses;
         if (!fit_cycles.empty()) fit_cycles.back()["track_seconds"] = since(tq);
       }
+      // Restarts: a frame whose E_sil stands far above the others' is usually a local minimum
+      // (a limb tracked in a wrong place in front of the body). Such frames start once more from
+      // their previous neighbour's pose, then from their next one's; a restart is kept when the
+      // whole energy of Eq. 3 falls.
+      json restarts = json::array();
+      for (int side : {-1, +1}) {
+        const std::vector<int> bad = outlier_frames(tr.final_sil_per_frame);
+        if (bad.empty()) break;
+        std::vector<Eigen::VectorXd> init = poses;
+        json tried = json::array();
+        for (int t : bad) {
+          const int n = t + side;
+          if (n < 0 || n >= T || std::find(bad.begin(), bad.end(), n) != bad.end()) continue;
+          init[static_cast<size_t>(t)] = poses[static_cast<size_t>(n)];
+          tried.push_back(t);
+        }
+        if (tried.empty()) continue;
+        ctx.check_stop();
+        const auto tq = Clock::now();
+        track::TrackOptions fopt = topt;
+        fopt.fast.pyramid = {1};
+        const track::TrackResult rt = track::track(model, tin, init, fopt, ctx);
+        const bool kept = rt.final.total < tr.final.total;
+        restarts.push_back({{"frames", tried}, {"from", side < 0 ? "previous" : "next"}, {"total_before", tr.final.total},
+                            {"total_after", rt.final.total}, {"kept", kept}, {"seconds", since(tq)}});
+        if (kept) {
+          tr = rt;
+          poses = rt.poses;
+        }
+      }
+      restarts_report = restarts;
       final_energy = terms_json(tr.final);
       sil_per_frame = tr.final_sil_per_frame;
       save_skinned_model(fin, model);
       save_poses(fin / "poses.json", model.skeleton, poses);
       write_json_atomic(fin / "energy.json", {{"initial", terms_json(tr.initial)}, {"after_track", final_energy},
-                                              {"sil_per_frame", sil_per_frame}, {"silhouette_fit", fit_cycles}});
+                                              {"sil_per_frame", sil_per_frame}, {"silhouette_fit", fit_cycles},
+                                              {"restarts", restarts}});
       stamps.set("final_track", stamp);
     }
     timing["final_track"] = since(tt0);
@@ -461,6 +508,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
                    std::make_shared<const std::vector<Eigen::VectorXd>>(poses)});
   }
   report["silhouette_fit"] = fit_cycles;
+  report["restarts"] = restarts_report;
   save_skinned_model(project.path("final"), model);
   save_poses(project.path("final/poses.json"), model.skeleton, poses);
   const geometry::Mesh final_mesh = body::pose_mesh(model, poses[0]);

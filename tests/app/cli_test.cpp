@@ -104,6 +104,12 @@ TEST(Cli, ReconstructEndToEndOnSmallCapture) {
     ASSERT_FALSE(x.empty());
     EXPECT_LE(x.back(), x.front());
   }
+  // Restarts of outlier frames: each one says which frames it tried and whether it was kept.
+  ASSERT_TRUE(rep["restarts"].is_array()) << rep.dump();
+  for (const auto& r : rep["restarts"]) {
+    EXPECT_FALSE(r["frames"].empty());
+    EXPECT_EQ(r["kept"].get<bool>(), r["total_after"].get<double>() < r["total_before"].get<double>());
+  }
   for (const char* f : {"report.json", "model.ply", "model.glb", "initial_hull.ply", "skeleton.json", "iter_01/poses.json",
                         "plots/energy.png", "plots/heldout_jaccard.png", "distance_to_gt.ply"})
     EXPECT_TRUE(tt::test::fs::exists(proj / f)) << f;
