@@ -483,6 +483,8 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
         const auto tq = Clock::now();
         track::TrackOptions fopt = topt;
         fopt.fast.pyramid = {1};
+        fopt.fast.iterations = 4;  // the other frames are converged already
+        fopt.powell.max_iterations = 4;
         const track::TrackResult rt = track::track(model, tin, init, fopt, ctx);
         const bool kept = rt.final.total < tr.final.total;
         restarts.push_back({{"frames", tried}, {"from", side < 0 ? "previous" : "next"}, {"total_before", tr.final.total},
