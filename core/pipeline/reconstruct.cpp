@@ -485,7 +485,11 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
         fopt.fast.pyramid = {1};
         fopt.fast.iterations = 4;  // the other frames are converged already
         fopt.powell.max_iterations = 4;
-        const track::TrackResult rt = track::track(model, tin, init, fopt, ctx);
+        JobContext sub = ctx;
+        sub.on_progress = [&](const ProgressInfo& p) {
+          ctx.report(0.95, "track", "restart of " + std::to_string(tried.size()) + " outlier frame(s): " + p.message);
+        };
+        const track::TrackResult rt = track::track(model, tin, init, fopt, sub);
         const bool kept = rt.final.total < tr.final.total;
         restarts.push_back({{"frames", tried}, {"from", side < 0 ? "previous" : "next"}, {"total_before", tr.final.total},
                             {"total_after", rt.final.total}, {"kept", kept}, {"seconds", since(tq)}});
