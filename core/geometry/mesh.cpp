@@ -15,12 +15,14 @@ Box3 bounding_box(const std::vector<Vec3f>& points) {
   return b;
 }
 
-std::vector<Vec3f> vertex_normals(const Mesh& mesh) {
-  std::vector<Vec3f> n(mesh.vertices.size(), Vec3f::Zero());
-  for (const auto& t : mesh.triangles) {
-    const Vec3f& a = mesh.vertices[t[0]];
-    const Vec3f& b = mesh.vertices[t[1]];
-    const Vec3f& c = mesh.vertices[t[2]];
+std::vector<Vec3f> vertex_normals(const Mesh& mesh) { return vertex_normals(mesh.vertices, mesh.triangles); }
+
+std::vector<Vec3f> vertex_normals(const std::vector<Vec3f>& vertices, const std::vector<Tri>& triangles) {
+  std::vector<Vec3f> n(vertices.size(), Vec3f::Zero());
+  for (const auto& t : triangles) {
+    const Vec3f& a = vertices[t[0]];
+    const Vec3f& b = vertices[t[1]];
+    const Vec3f& c = vertices[t[2]];
     const Vec3f fn = (b - a).cross(c - a);  // length = 2 * area
     for (int k = 0; k < 3; ++k) n[t[k]] += fn;
   }

@@ -40,6 +40,8 @@ Box3 bounding_box(const std::vector<Vec3f>& points);
 
 /// Area-weighted vertex normals (unit length; zero for isolated vertices).
 std::vector<Vec3f> vertex_normals(const Mesh& mesh);
+/// The same for positions and triangles held apart (e.g. a posed copy of a mesh's vertices).
+std::vector<Vec3f> vertex_normals(const std::vector<Vec3f>& vertices, const std::vector<Tri>& triangles);
 
 /// Topology summary of a triangle mesh.
 struct MeshTopology {

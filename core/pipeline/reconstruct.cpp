@@ -437,6 +437,18 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
       fit_cycles = fe.value("silhouette_fit", json::array());
       restarts_report = fe.value("restarts", json::array());
     } else {
+      // Every pass of the final step: full resolution only (the poses are close already), with
+      // at most lm LM iterations (fast) or powell passes (Powell) when given.
+      auto final_pass = [&](const std::vector<Eigen::VectorXd>& init, int lm, int powell, const std::string& label,
+                            double fraction0, double span) {
+        JobContext sub = ctx;
+        sub.on_progress = [&](const ProgressInfo& p) { ctx.report(fraction0 + span * p.fraction, "track", label + p.message); };
+        track::TrackOptions fopt = topt;
+        fopt.fast.pyramid = {1};
+        if (lm > 0) fopt.fast.iterations = lm;
+        if (powell > 0) fopt.powell.max_iterations = powell;
+        return track::track(model, tin, init, fopt, sub);
+      };
       track::TrackResult tr;
       const int passes = std::max(S.fit_cycles, 1);
       for (int c = 1; c <= passes; ++c) {
@@ -449,16 +461,9 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
           model = fr.model;
           fit_cycles.push_back(fit_json(fr, since(tf0)));
         }
-        JobContext sub = ctx;
-        sub.on_progress = [&](const ProgressInfo& p) { ctx.report(0.9 + 0.05 * p.fraction, "track", "final model: " + p.message); };
-        track::TrackOptions fopt = topt;
-        fopt.fast.pyramid = {1};  // the poses are close already: full resolution only
-        if (!last) {  // between fits a short pass (the poses move little); the last runs to convergence
-          fopt.fast.iterations = 3;
-          fopt.powell.max_iterations = 2;
-        }
+        // Between fits a short pass (the poses move little); the last runs to convergence.
         const auto tq = Clock::now();
-        tr = track::track(model, tin, poses, fopt, sub);
+        tr = final_pass(poses, last ? 0 : 3, last ? 0 : 2, "final model: ", 0.9, 0.05);
         poses = tr.poses;
         if (!fit_cycles.empty()) fit_cycles.back()["track_seconds"] = since(tq);
       }
@@ -466,7 +471,6 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
       // (a limb tracked in a wrong place in front of the body). Such frames start once more from
       // their previous neighbour's pose, then from their next one's; a restart is kept when the
       // whole energy of Eq. 3 falls.
-      json restarts = json::array();
       for (int side : {-1, +1}) {
         const std::vector<int> bad = outlier_frames(tr.final_sil_per_frame);
         if (bad.empty()) break;
@@ -481,31 +485,24 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
         if (tried.empty()) continue;
         ctx.check_stop();
         const auto tq = Clock::now();
-        track::TrackOptions fopt = topt;
-        fopt.fast.pyramid = {1};
-        fopt.fast.iterations = 4;  // the other frames are converged already
-        fopt.powell.max_iterations = 4;
-        JobContext sub = ctx;
-        sub.on_progress = [&](const ProgressInfo& p) {
-          ctx.report(0.95, "track", "restart of " + std::to_string(tried.size()) + " outlier frame(s): " + p.message);
-        };
-        const track::TrackResult rt = track::track(model, tin, init, fopt, sub);
+        // 4 iterations: the other frames are converged already.
+        const track::TrackResult rt =
+            final_pass(init, 4, 4, "restart of " + std::to_string(tried.size()) + " outlier frame(s): ", 0.95, 0.0);
         const bool kept = rt.final.total < tr.final.total;
-        restarts.push_back({{"frames", tried}, {"from", side < 0 ? "previous" : "next"}, {"total_before", tr.final.total},
+        restarts_report.push_back({{"frames", tried}, {"from", side < 0 ? "previous" : "next"}, {"total_before", tr.final.total},
                             {"total_after", rt.final.total}, {"kept", kept}, {"seconds", since(tq)}});
         if (kept) {
           tr = rt;
           poses = rt.poses;
         }
       }
-      restarts_report = restarts;
       final_energy = terms_json(tr.final);
       sil_per_frame = tr.final_sil_per_frame;
       save_skinned_model(fin, model);
       save_poses(fin / "poses.json", model.skeleton, poses);
       write_json_atomic(fin / "energy.json", {{"initial", terms_json(tr.initial)}, {"after_track", final_energy},
                                               {"sil_per_frame", sil_per_frame}, {"silhouette_fit", fit_cycles},
-                                              {"restarts", restarts}});
+                                              {"restarts", restarts_report}});
       stamps.set("final_track", stamp);
     }
     timing["final_track"] = since(tt0);

@@ -58,29 +58,22 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
   // Every view renders the posed model; its outline vertices (normal across the ray, facing
   // out of the rendered silhouette) read the observed signed distance at their sub-pixel
   // position: positive = the model reaches beyond the silhouette there, so move in.
-  auto measure = [&](const std::vector<geometry::Vec3f>& rest, bool with_moves) {
+  auto measure = [&](const std::vector<geometry::Vec3f>& rest) {
     std::vector<long long> xors(F, 0);
-    std::vector<std::vector<float>> sums(with_moves ? F : 0), counts(with_moves ? F : 0);
+    std::vector<std::vector<float>> sums(F, std::vector<float>(V, 0.f));
+    std::vector<std::vector<int>> counts(F, std::vector<int>(V, 0));
     tt::parallel_for(0, F, [&](size_t fi) {
       const int t = sils.frames[fi];
-      geometry::Mesh posed;
-      posed.vertices = body::skin_vertices(rest, model.weights, H[fi]);
-      posed.triangles = model.rest.triangles;
-      std::vector<geometry::Vec3f> normals;
-      if (with_moves) {
-        normals = geometry::vertex_normals(posed);
-        sums[fi].assign(V, 0.f);
-        counts[fi].assign(V, 0.f);
-      }
+      const std::vector<geometry::Vec3f> posed = body::skin_vertices(rest, model.weights, H[fi]);
+      const std::vector<geometry::Vec3f> normals = geometry::vertex_normals(posed, model.rest.triangles);
       track::MaskBuffer buf;
       track::ProjectedMesh proj;
       for (size_t ci = 0; ci < C; ++ci) {
         const int c = sils.cameras[ci];
         const capture::Camera& cam = cap.cameras[static_cast<size_t>(c)];
         const Eigen::Matrix4d M = cap.camera_from_table(c, t);
-        renderer->render(posed.vertices, cam, M, buf, &proj);
+        renderer->render(posed, cam, M, buf, &proj);
         xors[fi] += track::xor_count(buf, inputs[ci * F + fi]);
-        if (!with_moves) continue;
         const silhouette::Silhouette& sil = *sils.items[ci * F + fi];
         const capture::Projector projector(cam, M);
         const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
@@ -88,7 +81,7 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
           if (!proj.ok[k]) continue;
           const Eigen::Vector2d uv = proj.uv[k].cast<double>();
           if (!on_outline(buf.mask, static_cast<int>(std::lround(uv.x())), static_cast<int>(std::lround(uv.y())))) continue;
-          const Eigen::Vector3d X = posed.vertices[k].cast<double>();
+          const Eigen::Vector3d X = posed[k].cast<double>();
           const Eigen::Vector3d n = normals[k].cast<double>();
           const Eigen::Vector3d ray = (R * X + M.topRightCorner<3, 1>()).normalized();
           if (std::abs((R * n).dot(ray)) > opt.max_normal_dot) continue;
@@ -103,21 +96,19 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
           if (mask_at(buf.mask, uv.x() - 1.5 * dir.x(), uv.y() - 1.5 * dir.y()) == 0) continue;
           const double e = std::clamp(static_cast<double>(sil.sample(uv.x(), uv.y())), -opt.clamp_px, opt.clamp_px);
           sums[fi][k] += static_cast<float>(-e / px_per_m);
-          counts[fi][k] += 1.f;
+          ++counts[fi][k];
         }
       }
     });
     Measurement m;
     for (long long x : xors) m.xor_pixels += x;
-    if (with_moves) {
-      m.sum.assign(V, 0.0);
-      m.count.assign(V, 0);
-      for (size_t fi = 0; fi < F; ++fi)
-        for (size_t k = 0; k < V; ++k) {
-          m.sum[k] += sums[fi][k];
-          m.count[k] += static_cast<int>(counts[fi][k]);
-        }
-    }
+    m.sum.assign(V, 0.0);
+    m.count.assign(V, 0);
+    for (size_t fi = 0; fi < F; ++fi)
+      for (size_t k = 0; k < V; ++k) {
+        m.sum[k] += sums[fi][k];
+        m.count[k] += counts[fi][k];
+      }
     return m;
   };
 
@@ -138,7 +129,7 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
   std::vector<geometry::Vec3f> rest = model.rest.vertices;
   std::vector<double> total(V, 0.0);  // move so far along the start normal
   const std::vector<geometry::Vec3f> normals0 = geometry::vertex_normals(model.rest);
-  Measurement cur = measure(rest, true);
+  Measurement cur = measure(rest);
   out.xor_per_round.push_back(cur.xor_pixels);
   double step_scale = 1.0;
   for (int r = 0; r < opt.rounds; ++r) {
@@ -165,7 +156,7 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
       trial_total[k] = std::clamp(total[k] + step, -opt.max_total_m, opt.max_total_m);
       trial[k] = model.rest.vertices[k] + static_cast<float>(trial_total[k]) * normals0[k];
     }
-    Measurement m = measure(trial, true);
+    Measurement m = measure(trial);
     if (m.xor_pixels >= cur.xor_pixels) {  // no better: a smaller step next round
       step_scale *= 0.5;
       continue;
