@@ -197,7 +197,7 @@ BallClass HullField::classify_piece(int p, const Eigen::Vector3d& X, double r, d
       continue;
     }
     // Displacement of the normalised projection over the ball: |Δ(x/z, y/z)| <= r (1 + |n|) / (z - r).
-    const double n = std::hypot(c.x(), c.y()) / z;
+    const double n = std::sqrt(c.x() * c.x() + c.y() * c.y()) / z;  // no std::hypot: bounded values, hot loop
     const double r_px = margin * pv.gain * pv.f_max * r * (1.0 + n) / (z - r) + 0.5;
     const double px = view_px(p, i, X);
     if (px > r_px && ++n_out > pr.outliers) return BallClass::kOutside;
@@ -312,7 +312,7 @@ void HullField::classify(const Eigen::Vector3d* Y, std::size_t n, double r, doub
           active[keep++] = i;
           continue;
         }
-        const double nrm = std::hypot(c.x(), c.y()) / z;
+        const double nrm = std::sqrt(c.x() * c.x() + c.y() * c.y()) / z;  // (std::hypot is several times slower)
         const double r_px = margin * pv.gain * pv.f_max * rp * (1.0 + nrm) / (z - rp) + 0.5;
         const double px = view_px(static_cast<int>(p), k, X[i]);
         if (px >= -r_px) ++n_not_in[i];
