@@ -8,7 +8,7 @@
 // touches the rendered silhouette's background); c_a = (model contour pixels) / (contour
 // vertices), so both sums count per contour pixel; n_x the input boundary's outward normal,
 // u_nn(x) the nearest model contour vertex (a symmetric chamfer: no bias toward a larger or a
-// smaller model); ρ the Huber function. For an
+// smaller model); ρ the Huber function (threshold FastOptions::huber_px pixels of the level). For an
 // aligned pair of silhouettes a boundary offset of d pixels costs ~d^2 per contour pixel, while
 // the XOR costs d: both normalised by the image area and scaled by f, the surrogate matches
 // E_sil for 1-pixel offsets at every level, so α_kin and α_smooth keep their meaning.
@@ -180,7 +180,7 @@ class FastSolver {
         add_point_jacobian(d, b, q, 1.0, J);
       }
     }
-    const double huber = o_.huber_px / factor_;
+    const double huber = o_.huber_px;  // pixels of this level
     std::vector<char> flag(posed.size()), front;
     for (int k = 0; k < p_.view_count(); ++k) {
       LevelImage& li = level_[t][k];

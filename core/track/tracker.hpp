@@ -37,7 +37,12 @@ struct FastOptions {
   std::vector<int> pyramid;
   int min_level_width = 400;  // 800x600: factors 2 and 1 (the CPU cost is per vertex, not per pixel)
   int iterations = 10;                        // LM iterations per level (at most)
-  double huber_px = 3.0;                      // robust threshold of the silhouette residuals, full-res pixels
+  /// Robust threshold of the silhouette residuals, in pixels of each pyramid level (6 full-
+  /// resolution pixels at factor 2): the coarse levels are there for the large motions, and a
+  /// threshold shrunk with the image (it was 3 full-resolution pixels at every level) left a limb
+  /// 10 degrees off too weak a pull against the priors there (true pose + 10 degrees on arms and
+  /// back: E_sil 0.024 instead of 0.0045 at the end).
+  double huber_px = 3.0;
   double min_rel_decrease = 2e-4;             // a level ends when an iteration gains less
 };
 
