@@ -22,6 +22,14 @@ inline void add_top(double* a, int m, double x) {
   for (; i > 0 && a[i - 1] < x; --i) a[i] = a[i - 1];
   a[i] = x;
 }
+/// Pixel radius within which a view's projection of a ball (radius r, camera-frame centre c,
+/// z = c.z() > r) stays: |Δ(x/z, y/z)| <= r (1 + |n|) / (z - r), scaled by the view's largest
+/// pixel scale and distortion stretch, with margin and half a pixel of sampling. sqrt, not
+/// std::hypot: the values are bounded and this runs for every cell and view.
+inline double ball_radius_px(const PreparedView& pv, const Eigen::Vector3d& c, double r, double margin) {
+  const double n = std::sqrt(c.x() * c.x() + c.y() * c.y()) / c.z();
+  return margin * pv.gain * pv.f_max * r * (1.0 + n) / (c.z() - r) + 0.5;
+}
 }  // namespace
 
 double box_sdf(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eigen::Vector3d& X) {
@@ -196,9 +204,7 @@ BallClass HullField::classify_piece(int p, const Eigen::Vector3d& X, double r, d
       ++n_not_in;
       continue;
     }
-    // Displacement of the normalised projection over the ball: |Δ(x/z, y/z)| <= r (1 + |n|) / (z - r).
-    const double n = std::sqrt(c.x() * c.x() + c.y() * c.y()) / z;  // no std::hypot: bounded values, hot loop
-    const double r_px = margin * pv.gain * pv.f_max * r * (1.0 + n) / (z - r) + 0.5;
+    const double r_px = ball_radius_px(pv, c, r, margin);
     const double px = view_px(p, i, X);
     if (px > r_px && ++n_out > pr.outliers) return BallClass::kOutside;
     if (px >= -r_px) ++n_not_in;
@@ -312,8 +318,7 @@ void HullField::classify(const Eigen::Vector3d* Y, std::size_t n, double r, doub
           active[keep++] = i;
           continue;
         }
-        const double nrm = std::sqrt(c.x() * c.x() + c.y() * c.y()) / z;  // (std::hypot is several times slower)
-        const double r_px = margin * pv.gain * pv.f_max * rp * (1.0 + nrm) / (z - rp) + 0.5;
+        const double r_px = ball_radius_px(pv, c, rp, margin);
         const double px = view_px(static_cast<int>(p), k, X[i]);
         if (px >= -r_px) ++n_not_in[i];
         if (px > r_px && ++n_out[i] > k_out) continue;  // outside this piece
