@@ -57,6 +57,12 @@ struct ProjectSettings {
   /// (fit, full-resolution tracking pass) fit shape and poses alternately. 0 = neither (the
   /// paper's method as it is).
   int fit_cycles = 3;
+  /// Skinned carving of the last refinement (refine::skinned_carve): a point of the union of
+  /// bone hulls is removed when, posed by Eq. 2 with the weights of the nearest model vertex at
+  /// the tracked poses, it falls more than this many pixels outside a silhouette (the union
+  /// keeps volume no single rigid bone's views could carve where bones blend, e.g. in front of
+  /// a shoulder). 0 = off (the paper's union as it is).
+  double skinned_carve_px = 1.0;
   int model_triangles = 40000;  // hull meshes are simplified (QEM) to this many triangles before skinning; 0 = keep
 };
 

@@ -20,6 +20,7 @@
 #include "core/pipeline/stages.hpp"
 #include "core/refine/bone_pieces.hpp"
 #include "core/refine/silhouette_fit.hpp"
+#include "core/refine/skinned_carve.hpp"
 #include "core/silhouette/capture_silhouettes.hpp"
 #include "core/track/silhouette_renderer.hpp"
 #include "core/track/tracker.hpp"
@@ -346,7 +347,8 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
     const fs::path dir = project.iteration_dir(k);
     const std::string stamp = hash_text(prev_stamp + "iter" + std::to_string(k) + S.optimizer + options.backend +
                                          std::to_string(S.refine_grow_px) + "/" + std::to_string(S.outlier_views) +
-                                         (S.fit_cycles > 0 ? "/fit" : ""));
+                                         (S.fit_cycles > 0 ? "/fit" : "") +
+                                         (k == S.iterations && S.skinned_carve_px > 0 ? "/carve" + std::to_string(S.skinned_carve_px) : ""));
     json it_timing;
     if (stamps.fresh("iter_" + std::to_string(k), stamp, {dir / "poses.json", dir / "rest.ply", dir / "energy.json"})) {
       poses = load_poses(dir / "poses.json", placed.skeleton);
@@ -381,9 +383,22 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
       it_timing["refine_grow_px"] = refine_grow;
       refine::RefineOptions ropt;
       ropt.outlier_views = S.outlier_views;
-      const auto pieces = refine::bone_pieces(model, poses, cap, refine_grow > 0.25 ? grown_set(sils, refine_grow) : sils, ropt);
-      const geometry::Mesh refined = hull::extract(pieces, hopt, ctx);
+      const silhouette::SilhouetteSet& carve_sils = refine_grow > 0.25 ? grown_set(sils, refine_grow) : sils;
+      const auto pieces = refine::bone_pieces(model, poses, cap, carve_sils, ropt);
+      geometry::Mesh refined = hull::extract(pieces, hopt, ctx);
       it_timing["refine_hull"] = since(tt0);
+      if (k == S.iterations && S.skinned_carve_px > 0) {
+        // The last union is carved by the skinned model itself (the model being refined, at the
+        // poses just tracked with it): what sticks out of a silhouette once posed by Eq. 2.
+        ctx.check_stop();
+        ctx.report(base + 0.85 / S.iterations, "refine", "iteration " + std::to_string(k) + ": skinned carving");
+        refine::SkinnedCarveOptions co;
+        co.voxel_m = hopt.voxel_m;
+        co.tol_px = S.skinned_carve_px;
+        const refine::SkinnedCarveResult cr = refine::skinned_carve(refined, model, poses, cap, carve_sils, co, ctx);
+        it_timing["skinned_carve"] = {{"seconds", cr.seconds}, {"inside_voxels", cr.inside_voxels}, {"carved_voxels", cr.carved_voxels}};
+        refined = cr.mesh;
+      }
       model = skin(refined, poses[0], nullptr);
       if (S.fit_cycles > 0) {
         // The carved union is a few millimetres off wherever the tracked motion was: the rest

@@ -1,0 +1,315 @@
+#include "core/refine/skinned_carve.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "core/geometry/closest_point.hpp"
+#include "core/geometry/iso_surface.hpp"
+#include "core/util/error.hpp"
+#include "core/util/parallel.hpp"
+
+namespace tt::refine {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// Inside/outside of a closed mesh at the points of a grid: crossings of each grid column
+/// (a line along z) with the triangles, counted with their orientation (winding number).
+std::vector<std::uint8_t> inside_grid(const geometry::Mesh& m, const geometry::GridSpec& g) {
+  const size_t nxy = static_cast<size_t>(g.nx) * static_cast<size_t>(g.ny);
+  std::vector<std::vector<std::pair<float, int>>> cols(nxy);
+  // Columns sit a little off the grid's x and y so that no column passes exactly through an
+  // edge or a vertex of the mesh (its crossings would count twice or not at all).
+  const double jx = 1.234567e-4 * g.voxel, jy = 2.345678e-4 * g.voxel;
+  for (const auto& t : m.triangles) {
+    const Eigen::Vector3d a = m.vertices[static_cast<size_t>(t[0])].cast<double>();
+    const Eigen::Vector3d b = m.vertices[static_cast<size_t>(t[1])].cast<double>();
+    const Eigen::Vector3d c = m.vertices[static_cast<size_t>(t[2])].cast<double>();
+    const double area = (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
+    if (area == 0.0) continue;
+    const double ox = g.origin.x() + jx, oy = g.origin.y() + jy;
+    const int i0 = std::max(0, static_cast<int>(std::ceil((std::min({a.x(), b.x(), c.x()}) - ox) / g.voxel)));
+    const int i1 = std::min(g.nx - 1, static_cast<int>(std::floor((std::max({a.x(), b.x(), c.x()}) - ox) / g.voxel)));
+    const int j0 = std::max(0, static_cast<int>(std::ceil((std::min({a.y(), b.y(), c.y()}) - oy) / g.voxel)));
+    const int j1 = std::min(g.ny - 1, static_cast<int>(std::floor((std::max({a.y(), b.y(), c.y()}) - oy) / g.voxel)));
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) {
+        const double x = ox + i * g.voxel, y = oy + j * g.voxel;
+        // Barycentric coordinates in the xy projection.
+        const double w0 = ((b.x() - x) * (c.y() - y) - (b.y() - y) * (c.x() - x)) / area;
+        const double w1 = ((c.x() - x) * (a.y() - y) - (c.y() - y) * (a.x() - x)) / area;
+        const double w2 = 1.0 - w0 - w1;
+        if (w0 < 0 || w1 < 0 || w2 < 0) continue;
+        const double z = w0 * a.z() + w1 * b.z() + w2 * c.z();
+        // Counter-clockwise seen from outside: a face looking up (area > 0) is left going up.
+        cols[static_cast<size_t>(j) * static_cast<size_t>(g.nx) + static_cast<size_t>(i)].push_back(
+            {static_cast<float>(z), area > 0 ? -1 : +1});
+      }
+  }
+  std::vector<std::uint8_t> in(nxy * static_cast<size_t>(g.nz), 0);
+  tt::parallel_for(0, nxy, [&](size_t col) {
+    auto& c = cols[col];
+    if (c.empty()) return;
+    std::sort(c.begin(), c.end());
+    int wind = 0;
+    size_t q = 0;
+    for (int k = 0; k < g.nz; ++k) {
+      const float z = g.origin.z() + static_cast<float>(k) * g.voxel;
+      while (q < c.size() && c[q].first < z) wind += c[q++].second;
+      if (wind > 0) in[col + nxy * static_cast<size_t>(k)] = 1;
+    }
+  });
+  return in;
+}
+
+/// Nearest model vertex (frame-0 pose) within a radius, on a uniform hash grid.
+class NearestVertex {
+ public:
+  NearestVertex(const std::vector<geometry::Vec3f>& pts, double cell) : pts_(pts), cell_(cell) {
+    for (size_t k = 0; k < pts.size(); ++k) cells_[key(cell_of(pts[k]))].push_back(static_cast<int>(k));
+  }
+  /// Index of the nearest point within radius of p, or -1: shells of cells around p's cell,
+  /// outward until the best distance found is inside the shells searched.
+  int find(const Eigen::Vector3f& p, double radius) const {
+    const Eigen::Vector3i c = cell_of(p);
+    const int r_max = static_cast<int>(std::ceil(radius / cell_));
+    int best = -1;
+    float best_d = static_cast<float>(radius * radius);
+    for (int r = 0; r <= r_max; ++r) {
+      for (int dz = -r; dz <= r; ++dz)
+        for (int dy = -r; dy <= r; ++dy)
+          for (int dx = -r; dx <= r; ++dx) {
+            if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) != r) continue;  // this shell only
+            const auto it = cells_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+            if (it == cells_.end()) continue;
+            for (int k : it->second) {
+              const float d = (pts_[static_cast<size_t>(k)] - p).squaredNorm();
+              if (d < best_d || (d == best_d && k < best)) best_d = d, best = k;
+            }
+          }
+      // Every point not searched yet is at least r cells away.
+      const double reach = r * cell_;
+      if (best >= 0 && best_d <= reach * reach) break;
+    }
+    return best;
+  }
+
+ private:
+  Eigen::Vector3i cell_of(const Eigen::Vector3f& p) const {
+    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / cell_)), static_cast<int>(std::floor(p.y() / cell_)),
+                           static_cast<int>(std::floor(p.z() / cell_)));
+  }
+  static long long key(const Eigen::Vector3i& c) {
+    return (static_cast<long long>(c.x() + (1 << 20)) << 42) | (static_cast<long long>(c.y() + (1 << 20)) << 21) |
+           static_cast<long long>(c.z() + (1 << 20));
+  }
+  const std::vector<geometry::Vec3f>& pts_;
+  double cell_;
+  std::unordered_map<long long, std::vector<int>> cells_;
+};
+
+}  // namespace
+
+SkinnedCarveResult skinned_carve(const geometry::Mesh& hull, const body::SkinnedModel& model,
+                                 const std::vector<Eigen::VectorXd>& poses, const capture::Capture& cap,
+                                 const silhouette::SilhouetteSet& sils, const SkinnedCarveOptions& opt,
+                                 const JobContext& ctx) {
+  const auto t0 = Clock::now();
+  if (poses.size() != cap.frames.size())
+    throw std::invalid_argument("skinned_carve: one pose per capture frame expected");
+  if (hull.triangles.empty()) input_error("skinned carve: empty hull");
+  const body::Skeleton& skel = model.skeleton;
+  const size_t F = sils.frames.size(), C = sils.cameras.size();
+
+  // The grid over the hull's box, two voxels of margin.
+  geometry::Box3 box = geometry::bounding_box(hull.vertices);
+  geometry::GridSpec g;
+  g.voxel = static_cast<float>(opt.voxel_m);
+  g.origin = box.lo.array() - 2.f * g.voxel;
+  const Eigen::Vector3f size = box.size().array() + 4.f * g.voxel;
+  g.nx = static_cast<int>(std::ceil(size.x() / g.voxel)) + 1;
+  g.ny = static_cast<int>(std::ceil(size.y() / g.voxel)) + 1;
+  g.nz = static_cast<int>(std::ceil(size.z() / g.voxel)) + 1;
+  const std::vector<std::uint8_t> inside = inside_grid(hull, g);
+  ctx.check_stop();
+
+  // Transforms: H_b at frame 0's pose and at every silhouette frame; the views' projectors.
+  const std::vector<Eigen::Matrix4d> H0 = body::skinning_transforms(skel, body::forward_kinematics(skel, poses[0]));
+  std::vector<std::vector<Eigen::Matrix4d>> H(F);
+  for (size_t fi = 0; fi < F; ++fi)
+    H[fi] = body::skinning_transforms(skel, body::forward_kinematics(skel, poses[static_cast<size_t>(sils.frames[fi])]));
+  std::vector<capture::Projector> proj(F * C);
+  std::vector<const silhouette::Silhouette*> sil(F * C);
+  std::vector<double> f_eff(F * C);
+  for (size_t fi = 0; fi < F; ++fi)
+    for (size_t ci = 0; ci < C; ++ci) {
+      const int c = sils.cameras[ci], t = sils.frames[fi];
+      const capture::Camera& cam = cap.cameras[static_cast<size_t>(c)];
+      proj[fi * C + ci] = capture::Projector(cam, cap.camera_from_table(c, t));
+      sil[fi * C + ci] = sils.at(c, t).get();
+      f_eff[fi * C + ci] = std::sqrt(proj[fi * C + ci].fx * proj[fi * C + ci].fy);
+    }
+  const std::vector<geometry::Vec3f> posed0 = body::skin_vertices(model.rest.vertices, model.weights, H0);
+  const NearestVertex nearest(posed0, 0.02);
+
+  // The carving field at a point (metres, negative inside): the (outlier_views + 1)-th largest
+  // over the views of (signed pixel distance - tol) at depth / f. With stop_at_zero, returns
+  // as soon as the sign is known to be positive (for the dense sign pass).
+  const size_t keep = static_cast<size_t>(std::max(0, opt.outlier_views)) + 1;
+  auto carve_value = [&](const Eigen::Vector3f& X, bool exact, bool& tested) -> double {
+    tested = false;
+    const int k = nearest.find(X, opt.max_weight_distance_m);
+    if (k < 0) return -1.0;
+    tested = true;
+    const auto& bones = model.weights.bone[static_cast<size_t>(k)];
+    const auto& ws = model.weights.weight[static_cast<size_t>(k)];
+    Eigen::Matrix4d M0 = Eigen::Matrix4d::Zero();
+    for (int i = 0; i < body::kMaxInfluences; ++i)
+      if (bones[i] >= 0) M0 += static_cast<double>(ws[i]) * H0[static_cast<size_t>(bones[i])];
+    const Eigen::Vector4d rest = M0.inverse() * Eigen::Vector4d(X.x(), X.y(), X.z(), 1.0);
+    double top[4] = {-1e30, -1e30, -1e30, -1e30};  // the `keep` largest values so far (keep <= 4)
+    const size_t kk = std::min<size_t>(keep, 4);
+    size_t outside = 0;
+    for (size_t fi = 0; fi < F; ++fi) {
+      Eigen::Vector4d p = Eigen::Vector4d::Zero();
+      for (int i = 0; i < body::kMaxInfluences; ++i)
+        if (bones[i] >= 0) p += static_cast<double>(ws[i]) * (H[fi][static_cast<size_t>(bones[i])] * rest);
+      const Eigen::Vector3d Xf = p.head<3>();
+      for (size_t ci = 0; ci < C; ++ci) {
+        const size_t v = fi * C + ci;
+        Eigen::Vector2d uv;
+        if (!proj[v].project(Xf, uv)) continue;
+        const double px = sil[v]->sample(uv.x(), uv.y()) - opt.tol_px;
+        if (!exact) {
+          if (px > 0 && ++outside >= kk) return 1.0;
+          continue;
+        }
+        const double val = px * proj[v].depth(Xf) / f_eff[v];
+        if (val > top[kk - 1]) {
+          size_t q = kk - 1;
+          while (q > 0 && top[q - 1] < val) top[q] = top[q - 1], --q;
+          top[q] = val;
+        }
+      }
+    }
+    return exact ? top[kk - 1] : -1.0;
+  };
+
+  // Depth of every inside grid point below the hull's surface, in voxels (chamfer distance to
+  // the nearest outside point, 6-neighbour steps, clamped): only points up to max_depth_m deep
+  // are tested, the core of the torso cannot stick out of a silhouette.
+  const size_t nxy = static_cast<size_t>(g.nx) * static_cast<size_t>(g.ny), N = nxy * static_cast<size_t>(g.nz);
+  const int max_depth = std::max(1, static_cast<int>(std::lround(opt.max_depth_m / opt.voxel_m)));
+  std::vector<std::uint8_t> depth(N, 0);
+  {
+    const std::uint8_t cap_depth = static_cast<std::uint8_t>(std::min(max_depth + 1, 255));
+    for (size_t id = 0; id < N; ++id) depth[id] = inside[id] ? cap_depth : 0;
+    const std::int64_t sx = 1, sy = g.nx, sz = static_cast<std::int64_t>(nxy);
+    auto relax = [&](std::int64_t id, std::int64_t nb) {
+      if (depth[static_cast<size_t>(nb)] + 1 < depth[static_cast<size_t>(id)]) depth[static_cast<size_t>(id)] = static_cast<std::uint8_t>(depth[static_cast<size_t>(nb)] + 1);
+    };
+    // Forward and backward raster passes (the grid's border points are outside: two voxels of margin).
+    for (int k = 1; k < g.nz; ++k)
+      for (int j = 1; j < g.ny; ++j)
+        for (int i = 1; i < g.nx; ++i) {
+          const std::int64_t id = g.index(i, j, k);
+          if (!depth[static_cast<size_t>(id)]) continue;
+          relax(id, id - sx), relax(id, id - sy), relax(id, id - sz);
+        }
+    for (int k = g.nz - 2; k >= 0; --k)
+      for (int j = g.ny - 2; j >= 0; --j)
+        for (int i = g.nx - 2; i >= 0; --i) {
+          const std::int64_t id = g.index(i, j, k);
+          if (!depth[static_cast<size_t>(id)]) continue;
+          relax(id, id + sx), relax(id, id + sy), relax(id, id + sz);
+        }
+  }
+
+  // Dense sign pass: a grid point is inside when inside the hull and not carved.
+  std::vector<std::uint8_t> in(N, 0);
+  std::vector<long long> carved_per_slice(static_cast<size_t>(g.nz), 0), inside_per_slice(static_cast<size_t>(g.nz), 0);
+  tt::parallel_for(0, static_cast<size_t>(g.nz), [&](size_t k) {
+    for (size_t q = 0; q < nxy; ++q) {
+      const size_t id = q + nxy * k;
+      if (!inside[id]) continue;
+      ++inside_per_slice[k];
+      if (depth[id] > max_depth) {
+        in[id] = 1;
+        continue;
+      }
+      const int i = static_cast<int>(q % static_cast<size_t>(g.nx)), j = static_cast<int>(q / static_cast<size_t>(g.nx));
+      bool tested = false;
+      if (carve_value(g.point(i, j, static_cast<int>(k)), false, tested) > 0) {
+        ++carved_per_slice[k];
+        continue;
+      }
+      in[id] = 1;
+    }
+  });
+  ctx.check_stop();
+  SkinnedCarveResult out;
+  for (size_t k = 0; k < carved_per_slice.size(); ++k) {
+    out.carved_voxels += carved_per_slice[k];
+    out.inside_voxels += inside_per_slice[k];
+  }
+
+  // Cells with a sign change, and exact values at their corners: max(hull sdf, carving field).
+  std::vector<std::int64_t> cells;
+  for (int k = 0; k + 1 < g.nz; ++k)
+    for (int j = 0; j + 1 < g.ny; ++j)
+      for (int i = 0; i + 1 < g.nx; ++i) {
+        const std::int64_t id = g.index(i, j, k);
+        const std::int64_t c[8] = {id, id + 1, id + g.nx, id + g.nx + 1, id + static_cast<std::int64_t>(nxy),
+                                   id + static_cast<std::int64_t>(nxy) + 1, id + static_cast<std::int64_t>(nxy) + g.nx,
+                                   id + static_cast<std::int64_t>(nxy) + g.nx + 1};
+        int n_in = 0;
+        for (std::int64_t q : c) n_in += in[static_cast<size_t>(q)];
+        if (n_in > 0 && n_in < 8) cells.push_back(id);
+      }
+  std::vector<std::int64_t> ids;
+  ids.reserve(cells.size() * 2);
+  for (std::int64_t id : cells)
+    for (std::int64_t d : {std::int64_t{0}, std::int64_t{1}, std::int64_t{g.nx}, std::int64_t{g.nx} + 1})
+      for (std::int64_t e : {std::int64_t{0}, static_cast<std::int64_t>(nxy)}) ids.push_back(id + d + e);
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  const geometry::TriangleTree tree(hull);
+  std::vector<float> vals(ids.size());
+  tt::parallel_for(0, ids.size(), [&](size_t q) {
+    const std::int64_t id = ids[q];
+    const int i = static_cast<int>(id % g.nx), j = static_cast<int>((id / g.nx) % g.ny), k = static_cast<int>(id / static_cast<std::int64_t>(nxy));
+    const Eigen::Vector3f X = g.point(i, j, k);
+    const float d = tree.distance(X);
+    const double hull_sdf = inside[static_cast<size_t>(id)] ? -d : d;
+    bool tested = false;
+    const double carve = inside[static_cast<size_t>(id)] ? carve_value(X, true, tested) : -1.0;
+    double v = std::max(hull_sdf, tested ? carve : -1.0);
+    // The sign must be the dense pass's (the iso-surface cells were chosen from it).
+    const bool want_in = in[static_cast<size_t>(id)] != 0;
+    if (want_in && v >= 0) v = -1e-6;
+    if (!want_in && v < 0) v = 1e-6;
+    vals[q] = static_cast<float>(v);
+  });
+  ctx.check_stop();
+  geometry::Mesh mesh = geometry::extract_iso_surface(g, cells, [&](int i, int j, int k) {
+    const std::int64_t id = g.index(i, j, k);
+    return vals[static_cast<size_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin())];
+  });
+  std::vector<int> comp;
+  const int n = mesh.triangles.empty() ? 0 : geometry::connected_components(mesh, comp);
+  if (n == 0) input_error("skinned carve: nothing is left of the hull");
+  if (n > 1) {
+    std::vector<long long> tris(static_cast<size_t>(n), 0);
+    for (const auto& t : mesh.triangles) ++tris[static_cast<size_t>(comp[static_cast<size_t>(t[0])])];
+    mesh = geometry::keep_components(mesh, comp, {static_cast<int>(std::max_element(tris.begin(), tris.end()) - tris.begin())});
+  }
+  out.mesh = std::move(mesh);
+  out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace tt::refine
