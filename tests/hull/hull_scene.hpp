@@ -10,7 +10,9 @@
 #include <opencv2/core.hpp>
 
 #include "core/capture/camera.hpp"
+#include "core/capture/capture.hpp"
 #include "core/hull/hull_field.hpp"
+#include "core/silhouette/capture_silhouettes.hpp"
 #include "core/silhouette/silhouette.hpp"
 #include "core/util/parallel.hpp"
 
@@ -250,6 +252,21 @@ inline TurntableScene make_turntable_scene(int frames = 30, int w = 800, int h =
       s.masks.push_back(render_mask_in_box(cam, cam.world_to_camera * s.table_to_world[static_cast<size_t>(t)], hit,
                                            Vector3d(-0.45, -0.2, -0.01), Vector3d(0.45, 0.2, 1.78)));
   return s;
+}
+
+/// The scene as a capture with its exact silhouettes (every camera, every frame).
+inline void scene_capture(const TurntableScene& s, capture::Capture& cap, silhouette::SilhouetteSet& sils) {
+  cap.cameras = s.cameras;
+  for (int t = 0; t < s.frames; ++t) {
+    cap.frames.push_back({t, s.table_to_world[static_cast<size_t>(t)]});
+    sils.frames.push_back(t);
+  }
+  for (size_t c = 0; c < s.cameras.size(); ++c) {
+    sils.cameras.push_back(static_cast<int>(c));
+    sils.sources.push_back(silhouette::MaskSource::kMasks);
+  }
+  for (const cv::Mat& m : s.masks)
+    sils.items.push_back(std::make_shared<const silhouette::Silhouette>(silhouette::Silhouette::from_mask(m)));
 }
 
 /// A view of the hull field from a camera and a shape.

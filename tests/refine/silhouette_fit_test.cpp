@@ -25,17 +25,7 @@ struct FitScene {
 
 FitScene make_setup(double shrink_m) {
   FitScene s;
-  s.cap.cameras = s.scene.cameras;
-  for (int t = 0; t < s.scene.frames; ++t) {
-    s.cap.frames.push_back({t, s.scene.table_to_world[static_cast<size_t>(t)]});
-    s.sils.frames.push_back(t);
-  }
-  for (size_t c = 0; c < s.scene.cameras.size(); ++c) {
-    s.sils.cameras.push_back(static_cast<int>(c));
-    s.sils.sources.push_back(silhouette::MaskSource::kMasks);
-  }
-  for (const cv::Mat& m : s.scene.masks)
-    s.sils.items.push_back(std::make_shared<const silhouette::Silhouette>(silhouette::Silhouette::from_mask(m)));
+  scene_capture(s.scene, s.cap, s.sils);
   hull::Options ho;
   ho.voxel_m = 0.008;
   geometry::SimplifyOptions so;
