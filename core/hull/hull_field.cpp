@@ -15,13 +15,6 @@ constexpr double kNear = 1e-4;     // metres in front of the camera centre
 constexpr double kBehindPx = 1e6;  // value of a point behind a camera
 constexpr int kMaxOutliers = 15;
 
-/// Keeps a[0..m) as the m largest values seen, largest first; a[m - 1] is the m-th largest.
-inline void add_top(double* a, int m, double x) {
-  if (x <= a[m - 1]) return;
-  int i = m - 1;
-  for (; i > 0 && a[i - 1] < x; --i) a[i] = a[i - 1];
-  a[i] = x;
-}
 /// Pixel radius within which a view's projection of a ball (radius r, camera-frame centre c,
 /// z = c.z() > r) stays: |Δ(x/z, y/z)| <= r (1 + |n|) / (z - r), scaled by the view's largest
 /// pixel scale and distortion stretch, with margin and half a pixel of sampling. sqrt, not

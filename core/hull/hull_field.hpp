@@ -24,6 +24,15 @@
 
 namespace tt::hull {
 
+/// Keeps a[0..m) as the m largest values seen, largest first; a[m - 1] is the m-th largest
+/// (the "(outlier_views + 1)-th largest view value" of the fields; start a[] at -inf).
+inline void add_top(double* a, int m, double x) {
+  if (x <= a[m - 1]) return;
+  int i = m - 1;
+  for (; i > 0 && a[i - 1] < x; --i) a[i] = a[i - 1];
+  a[i] = x;
+}
+
 /// One observation of a piece: a silhouette and the camera that saw it.
 struct View {
   std::shared_ptr<const silhouette::Silhouette> silhouette;

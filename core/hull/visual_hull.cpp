@@ -29,23 +29,6 @@ int auto_top_level(const geometry::GridSpec& spec) {
   return L;
 }
 
-geometry::GridSpec grid_over(const geometry::Box3& region, double voxel) {
-  geometry::GridSpec spec;
-  spec.origin = region.lo;
-  spec.voxel = static_cast<float>(voxel);
-  const Eigen::Vector3f size = region.size();
-  auto count = [&](float s) {
-    const double n = std::ceil(static_cast<double>(s) / voxel) + 1.0;
-    if (n > 100000) input_error("hull: the region is " + std::to_string(s) + " m long, " + std::to_string(static_cast<long long>(n)) +
-                                " voxels of " + std::to_string(voxel) + " m: too many (give a box or a larger voxel)");
-    return std::max(2, static_cast<int>(n));
-  };
-  spec.nx = count(size.x());
-  spec.ny = count(size.y());
-  spec.nz = count(size.z());
-  return spec;
-}
-
 Eigen::Vector3d point_d(const geometry::GridSpec& s, double i, double j, double k) {
   return s.origin.cast<double>() + static_cast<double>(s.voxel) * Eigen::Vector3d(i, j, k);
 }
@@ -71,11 +54,6 @@ std::vector<float> evaluate_points(const HullField& field, const geometry::GridS
   return out;
 }
 
-void corner_ids(const geometry::GridSpec& spec, std::int64_t cell, std::int64_t out[8]) {
-  const std::int64_t nx = spec.nx, nxy = nx * spec.ny;
-  for (int c = 0; c < 8; ++c) out[c] = cell + (c & 1) + ((c >> 1) & 1) * nx + ((c >> 2) & 1) * nxy;
-}
-
 geometry::Box3 cells_box(const geometry::GridSpec& spec, const CellClassification& cls) {
   geometry::Box3 b;
   const std::int64_t nxy = static_cast<std::int64_t>(spec.nx) * spec.ny;
@@ -93,6 +71,28 @@ geometry::Box3 cells_box(const geometry::GridSpec& spec, const CellClassificatio
 }
 
 }  // namespace
+
+geometry::GridSpec grid_over(const geometry::Box3& region, double voxel) {
+  geometry::GridSpec spec;
+  spec.origin = region.lo;
+  spec.voxel = static_cast<float>(voxel);
+  const Eigen::Vector3f size = region.size();
+  auto count = [&](float s) {
+    const double n = std::ceil(static_cast<double>(s) / voxel) + 1.0;
+    if (n > 100000) input_error("hull: the region is " + std::to_string(s) + " m long, " + std::to_string(static_cast<long long>(n)) +
+                                " voxels of " + std::to_string(voxel) + " m: too many (give a box or a larger voxel)");
+    return std::max(2, static_cast<int>(n));
+  };
+  spec.nx = count(size.x());
+  spec.ny = count(size.y());
+  spec.nz = count(size.z());
+  return spec;
+}
+
+void corner_ids(const geometry::GridSpec& spec, std::int64_t cell, std::int64_t out[8]) {
+  const std::int64_t nx = spec.nx, nxy = nx * spec.ny;
+  for (int c = 0; c < 8; ++c) out[c] = cell + (c & 1) + ((c >> 1) & 1) * nx + ((c >> 2) & 1) * nxy;
+}
 
 nlohmann::json Stats::to_json() const {
   return {{"box", {box.lo.x(), box.lo.y(), box.lo.z(), box.hi.x(), box.hi.y(), box.hi.z()}},

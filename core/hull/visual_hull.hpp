@@ -70,6 +70,11 @@ geometry::Box3 working_volume(const Piece& piece, const JobContext& ctx, double 
 /// silhouette with camera_from_piece = world_to_camera * table_to_world_t.
 Piece capture_piece(const capture::Capture& cap, const silhouette::SilhouetteSet& sils);
 
+/// The grid of voxel spacing over a region (origin at region.lo, at least 2 points per axis);
+/// InputError when an axis would need more than 100000 points.
+geometry::GridSpec grid_over(const geometry::Box3& region, double voxel);
+/// Grid-point ids of a cell's 8 corners (corner c at +x if c & 1, +y if c & 2, +z if c & 4).
+void corner_ids(const geometry::GridSpec& spec, std::int64_t cell, std::int64_t out[8]);
 /// Adaptive classification of a grid's cells (exposed for tests and benchmarks): cells of
 /// 2^top_level voxels are bounded and split until voxel size. Leaves are voxel cells whose sign
 /// could not be proven (lowest-corner index in spec order, sorted).

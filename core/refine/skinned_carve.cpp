@@ -8,6 +8,8 @@
 
 #include "core/geometry/closest_point.hpp"
 #include "core/geometry/iso_surface.hpp"
+#include "core/hull/hull_field.hpp"
+#include "core/hull/visual_hull.hpp"
 #include "core/util/error.hpp"
 #include "core/util/parallel.hpp"
 
@@ -127,13 +129,9 @@ SkinnedCarveResult skinned_carve(const geometry::Mesh& hull, const body::Skinned
 
   // The grid over the hull's box, two voxels of margin.
   geometry::Box3 box = geometry::bounding_box(hull.vertices);
-  geometry::GridSpec g;
-  g.voxel = static_cast<float>(opt.voxel_m);
-  g.origin = box.lo.array() - 2.f * g.voxel;
-  const Eigen::Vector3f size = box.size().array() + 4.f * g.voxel;
-  g.nx = static_cast<int>(std::ceil(size.x() / g.voxel)) + 1;
-  g.ny = static_cast<int>(std::ceil(size.y() / g.voxel)) + 1;
-  g.nz = static_cast<int>(std::ceil(size.z() / g.voxel)) + 1;
+  box.lo.array() -= static_cast<float>(2 * opt.voxel_m);
+  box.hi.array() += static_cast<float>(2 * opt.voxel_m);
+  const geometry::GridSpec g = hull::grid_over(box, opt.voxel_m);
   const std::vector<std::uint8_t> inside = inside_grid(hull, g);
   ctx.check_stop();
 
@@ -157,23 +155,23 @@ SkinnedCarveResult skinned_carve(const geometry::Mesh& hull, const body::Skinned
   const NearestVertex nearest(posed0, 0.02);
 
   // The carving field at a point (metres, negative inside): the (outlier_views + 1)-th largest
-  // over the views of (signed pixel distance - tol) at depth / f. With stop_at_zero, returns
-  // as soon as the sign is known to be positive (for the dense sign pass).
-  const size_t keep = static_cast<size_t>(std::max(0, opt.outlier_views)) + 1;
-  auto carve_value = [&](const Eigen::Vector3f& X, bool exact, bool& tested) -> double {
-    tested = false;
+  // over the views of (signed pixel distance - tol) at depth / f; -1 for a point farther than
+  // max_weight_distance_m from every model vertex (kept). Without `exact`, only its sign:
+  // returns 1 as soon as enough views see the point outside (the dense sign pass).
+  constexpr int kMaxKeep = 16;
+  const int keep = std::clamp(opt.outlier_views + 1, 1, kMaxKeep);
+  auto carve_value = [&](const Eigen::Vector3f& X, bool exact) -> double {
     const int k = nearest.find(X, opt.max_weight_distance_m);
     if (k < 0) return -1.0;
-    tested = true;
     const auto& bones = model.weights.bone[static_cast<size_t>(k)];
     const auto& ws = model.weights.weight[static_cast<size_t>(k)];
     Eigen::Matrix4d M0 = Eigen::Matrix4d::Zero();
     for (int i = 0; i < body::kMaxInfluences; ++i)
       if (bones[i] >= 0) M0 += static_cast<double>(ws[i]) * H0[static_cast<size_t>(bones[i])];
     const Eigen::Vector4d rest = M0.inverse() * Eigen::Vector4d(X.x(), X.y(), X.z(), 1.0);
-    double top[4] = {-1e30, -1e30, -1e30, -1e30};  // the `keep` largest values so far (keep <= 4)
-    const size_t kk = std::min<size_t>(keep, 4);
-    size_t outside = 0;
+    double top[kMaxKeep];
+    std::fill(top, top + kMaxKeep, -1e30);
+    int outside = 0;
     for (size_t fi = 0; fi < F; ++fi) {
       Eigen::Vector4d p = Eigen::Vector4d::Zero();
       for (int i = 0; i < body::kMaxInfluences; ++i)
@@ -185,18 +183,13 @@ SkinnedCarveResult skinned_carve(const geometry::Mesh& hull, const body::Skinned
         if (!proj[v].project(Xf, uv)) continue;
         const double px = sil[v]->sample(uv.x(), uv.y()) - opt.tol_px;
         if (!exact) {
-          if (px > 0 && ++outside >= kk) return 1.0;
+          if (px > 0 && ++outside >= keep) return 1.0;
           continue;
         }
-        const double val = px * proj[v].depth(Xf) / f_eff[v];
-        if (val > top[kk - 1]) {
-          size_t q = kk - 1;
-          while (q > 0 && top[q - 1] < val) top[q] = top[q - 1], --q;
-          top[q] = val;
-        }
+        hull::add_top(top, keep, px * proj[v].depth(Xf) / f_eff[v]);
       }
     }
-    return exact ? top[kk - 1] : -1.0;
+    return exact ? top[keep - 1] : -1.0;
   };
 
   // Depth of every inside grid point below the hull's surface, in voxels (chamfer distance to
@@ -242,8 +235,7 @@ SkinnedCarveResult skinned_carve(const geometry::Mesh& hull, const body::Skinned
         continue;
       }
       const int i = static_cast<int>(q % static_cast<size_t>(g.nx)), j = static_cast<int>(q / static_cast<size_t>(g.nx));
-      bool tested = false;
-      if (carve_value(g.point(i, j, static_cast<int>(k)), false, tested) > 0) {
+      if (carve_value(g.point(i, j, static_cast<int>(k)), false) > 0) {
         ++carved_per_slice[k];
         continue;
       }
@@ -263,18 +255,19 @@ SkinnedCarveResult skinned_carve(const geometry::Mesh& hull, const body::Skinned
     for (int j = 0; j + 1 < g.ny; ++j)
       for (int i = 0; i + 1 < g.nx; ++i) {
         const std::int64_t id = g.index(i, j, k);
-        const std::int64_t c[8] = {id, id + 1, id + g.nx, id + g.nx + 1, id + static_cast<std::int64_t>(nxy),
-                                   id + static_cast<std::int64_t>(nxy) + 1, id + static_cast<std::int64_t>(nxy) + g.nx,
-                                   id + static_cast<std::int64_t>(nxy) + g.nx + 1};
+        std::int64_t c[8];
+        hull::corner_ids(g, id, c);
         int n_in = 0;
         for (std::int64_t q : c) n_in += in[static_cast<size_t>(q)];
         if (n_in > 0 && n_in < 8) cells.push_back(id);
       }
   std::vector<std::int64_t> ids;
   ids.reserve(cells.size() * 2);
-  for (std::int64_t id : cells)
-    for (std::int64_t d : {std::int64_t{0}, std::int64_t{1}, std::int64_t{g.nx}, std::int64_t{g.nx} + 1})
-      for (std::int64_t e : {std::int64_t{0}, static_cast<std::int64_t>(nxy)}) ids.push_back(id + d + e);
+  for (std::int64_t id : cells) {
+    std::int64_t c[8];
+    hull::corner_ids(g, id, c);
+    ids.insert(ids.end(), c, c + 8);
+  }
   std::sort(ids.begin(), ids.end());
   ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
   const geometry::TriangleTree tree(hull);
@@ -285,9 +278,7 @@ SkinnedCarveResult skinned_carve(const geometry::Mesh& hull, const body::Skinned
     const Eigen::Vector3f X = g.point(i, j, k);
     const float d = tree.distance(X);
     const double hull_sdf = inside[static_cast<size_t>(id)] ? -d : d;
-    bool tested = false;
-    const double carve = inside[static_cast<size_t>(id)] ? carve_value(X, true, tested) : -1.0;
-    double v = std::max(hull_sdf, tested ? carve : -1.0);
+    double v = std::max(hull_sdf, inside[static_cast<size_t>(id)] ? carve_value(X, true) : -1.0);
     // The sign must be the dense pass's (the iso-surface cells were chosen from it).
     const bool want_in = in[static_cast<size_t>(id)] != 0;
     if (want_in && v >= 0) v = -1e-6;
@@ -299,15 +290,8 @@ SkinnedCarveResult skinned_carve(const geometry::Mesh& hull, const body::Skinned
     const std::int64_t id = g.index(i, j, k);
     return vals[static_cast<size_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin())];
   });
-  std::vector<int> comp;
-  const int n = mesh.triangles.empty() ? 0 : geometry::connected_components(mesh, comp);
-  if (n == 0) input_error("skinned carve: nothing is left of the hull");
-  if (n > 1) {
-    std::vector<long long> tris(static_cast<size_t>(n), 0);
-    for (const auto& t : mesh.triangles) ++tris[static_cast<size_t>(comp[static_cast<size_t>(t[0])])];
-    mesh = geometry::keep_components(mesh, comp, {static_cast<int>(std::max_element(tris.begin(), tris.end()) - tris.begin())});
-  }
-  out.mesh = std::move(mesh);
+  if (mesh.triangles.empty()) input_error("skinned carve: nothing is left of the hull");
+  out.mesh = geometry::largest_component(mesh);
   out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return out;
 }

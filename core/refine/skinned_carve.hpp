@@ -25,7 +25,7 @@ namespace tt::refine {
 struct SkinnedCarveOptions {
   double voxel_m = 0.005;     // grid spacing (the hull's voxel size)
   double tol_px = 1.0;        // a point is outside a view when beyond its silhouette by more than this
-  int outlier_views = 0;      // views a point may fall outside of and still be kept
+  int outlier_views = 0;      // views a point may fall outside of and still be kept (at most 15)
   double max_weight_distance_m = 0.3;  // points farther from every model vertex keep their hull sign
   double max_depth_m = 0.08;  // points deeper below the hull's surface are kept untested (the core of the torso)
 };

@@ -8,41 +8,24 @@
 #include "core/geometry/simplify.hpp"
 #include "core/hull/visual_hull.hpp"
 #include "core/refine/silhouette_fit.hpp"
-#include "tests/hull/hull_scene.hpp"
+#include "tests/refine/refine_scene.hpp"
 
 using namespace tt;
 using namespace tt::test;
 
 namespace {
 
-struct FitScene {
-  TurntableScene scene = make_turntable_scene(12);
-  capture::Capture cap;
-  silhouette::SilhouetteSet sils;
-  body::SkinnedModel model;
-  std::vector<Eigen::VectorXd> poses;
-};
+using FitScene = RefineScene;
 
 FitScene make_setup(double shrink_m) {
-  FitScene s;
-  scene_capture(s.scene, s.cap, s.sils);
-  hull::Options ho;
-  ho.voxel_m = 0.008;
+  FitScene s = make_refine_scene();
   geometry::SimplifyOptions so;
   so.target_triangles = 20000;
   so.max_error_m = 0.002;
-  geometry::Mesh m = geometry::simplify(hull::extract({hull::capture_piece(s.cap, s.sils)}, ho, {}), so);
+  geometry::Mesh m = geometry::simplify(scene_hull(s), so);
   const auto n = geometry::vertex_normals(m);
   for (size_t k = 0; k < m.vertices.size(); ++k) m.vertices[k] -= static_cast<float>(shrink_m) * n[k];
-  // One rigid bone: the table frame itself, every vertex weighted to it.
-  body::Bone root;
-  root.name = "root";
-  root.tip = Eigen::Vector3d(0, 0, 1);
-  s.model.skeleton.bones = {root};
-  s.model.rest = m;
-  s.model.weights.bone.assign(m.vertices.size(), {0, -1, -1, -1});
-  s.model.weights.weight.assign(m.vertices.size(), {1.f, 0.f, 0.f, 0.f});
-  s.poses.assign(s.cap.frames.size(), s.model.skeleton.zero_pose());
+  set_rigid_model(s, m);
   return s;
 }
 

@@ -10,39 +10,26 @@
 #include "core/hull/visual_hull.hpp"
 #include "core/util/error.hpp"
 #include "core/refine/skinned_carve.hpp"
-#include "tests/hull/hull_scene.hpp"
+#include "tests/refine/refine_scene.hpp"
 
 using namespace tt;
 using namespace tt::test;
 
 namespace {
 
-struct CarveScene {
-  TurntableScene scene = make_turntable_scene(12);
-  capture::Capture cap;
-  silhouette::SilhouetteSet sils;
-  geometry::Mesh hull;
-  body::SkinnedModel model;  // one bone, every vertex weighted to it
-  std::vector<Eigen::VectorXd> poses;
+struct CarveScene : RefineScene {
+  geometry::Mesh hull;  // the model's rest mesh too
 };
 
 /// turn_by_bone: the frames' turntable rotation is moved into the root bone's rz (the table
 /// stands still) with this sign; 0 keeps the turntable and a bone without freedoms.
 CarveScene make_scene(int turn_by_bone) {
   CarveScene s;
-  scene_capture(s.scene, s.cap, s.sils);
-  hull::Options ho;
-  ho.voxel_m = 0.008;
-  s.hull = hull::extract({hull::capture_piece(s.cap, s.sils)}, ho, {});
-  body::Bone root;
-  root.name = "root";
-  root.tip = Eigen::Vector3d(0, 0, 1);
-  if (turn_by_bone != 0) root.dofs.push_back({body::DofType::kRotation, 2});
-  s.model.skeleton.bones = {root};
-  s.model.rest = s.hull;
-  s.model.weights.bone.assign(s.hull.vertices.size(), {0, -1, -1, -1});
-  s.model.weights.weight.assign(s.hull.vertices.size(), {1.f, 0.f, 0.f, 0.f});
-  s.poses.assign(s.cap.frames.size(), s.model.skeleton.zero_pose());
+  static_cast<RefineScene&>(s) = make_refine_scene();
+  s.hull = scene_hull(s);
+  std::vector<body::Dof> dofs;
+  if (turn_by_bone != 0) dofs.push_back({body::DofType::kRotation, 2});
+  set_rigid_model(s, s.hull, dofs);
   if (turn_by_bone != 0)
     for (size_t t = 0; t < s.cap.frames.size(); ++t) {
       // The table's turn at frame t is a rotation of 12 t degrees about z.
