@@ -15,7 +15,7 @@ struct Args {
   double init_span_deg = kDefaults.init_span_deg, refine_grow_px = kDefaults.refine_grow_px,
          skinned_carve_px = kDefaults.skinned_carve_px;
   double voxel_mm = kDefaults.voxel_mm;
-  bool no_texture = false, no_reuse = false, json = false, quiet = false;
+  bool first_track_exact = false, no_texture = false, no_reuse = false, json = false, quiet = false;
 };
 
 tt::app::Registrar reg(
@@ -32,6 +32,7 @@ tt::app::Registrar reg(
       sub.add_option("--grow-px", a->grow_px, "Growth of the silhouettes for the initial hull (paper: 5-6)")->check(CLI::Range(0, 50))->capture_default_str();
       sub.add_option("--init-span-deg", a->init_span_deg, "Initial hull: every frame when its rigid hull covers the silhouettes (a still subject), else 180 degrees of turn, else this many")->check(CLI::Range(1.0, 100000.0))->capture_default_str();
       sub.add_option("--refine-grow-px", a->refine_grow_px, "Where the subject moved: silhouette growth of the first refinement, shrinking to none at the last")->check(CLI::Range(0.0, 50.0))->capture_default_str();
+      sub.add_flag("--first-track-exact", a->first_track_exact, "Where the subject moved: track the first iteration against the exact silhouettes only (the paper's), without the first pass against silhouettes grown like the initial hull's");
       sub.add_option("--outlier-views", a->outlier_views, "Refinement: views of a bone a point may fall outside of and still be kept (0: the exact hull)")->check(CLI::Range(0, 15))->capture_default_str();
       sub.add_option("--fit-cycles", a->fit_cycles, "Silhouette fit of the rest shape after each refinement, then this many cycles of (fit, tracking pass) at the end (0: neither, the paper's method)")->check(CLI::Range(0, 20))->capture_default_str();
       sub.add_option("--skinned-carve-px", a->skinned_carve_px, "Last refinement: carve the points that, posed by the skinned model at the tracked poses, fall more than this many pixels outside a silhouette (0: off, the paper's union of bone hulls)")->check(CLI::Range(0.0, 50.0))->capture_default_str();
@@ -52,6 +53,7 @@ tt::app::Registrar reg(
         s.model_triangles = a->model_triangles;
         s.init_span_deg = a->init_span_deg;
         s.refine_grow_px = a->refine_grow_px;
+        s.first_track_grown = !a->first_track_exact;
         s.outlier_views = a->outlier_views;
         s.fit_cycles = a->fit_cycles;
         s.skinned_carve_px = a->skinned_carve_px;

@@ -347,6 +347,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
     const fs::path dir = project.iteration_dir(k);
     const std::string stamp = hash_text(prev_stamp + "iter" + std::to_string(k) + S.optimizer + options.backend +
                                          std::to_string(S.refine_grow_px) + "/" + std::to_string(S.outlier_views) +
+                                         (k == 1 && S.first_track_grown ? "/grown_track" : "") +
                                          (S.fit_cycles > 0 ? "/fit" : "") +
                                          (k == S.iterations && S.skinned_carve_px > 0 ? "/carve" + std::to_string(S.skinned_carve_px) : ""));
     json it_timing;
@@ -361,12 +362,36 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
       auto tt0 = Clock::now();
       JobContext sub = ctx;
       const double base = static_cast<double>(k - 1) / S.iterations;
+      const bool grown_pass = k == 1 && moved && S.first_track_grown && S.grow_px > 0;
+      const double track_lo = grown_pass ? 0.4 : 0.0;  // share of the iteration's progress before the (exact) tracking
       sub.on_progress = [&](const ProgressInfo& p) {
-        ctx.report(base + p.fraction * 0.8 / S.iterations, "track", "iteration " + std::to_string(k) + ": " + p.message);
+        ctx.report(base + (track_lo + p.fraction * (0.8 - track_lo)) / S.iterations, "track",
+                   "iteration " + std::to_string(k) + ": " + p.message);
       };
+      if (grown_pass) {
+        // The initial model is the hull of grown silhouettes: it is first tracked against
+        // silhouettes grown as much (ProjectSettings::first_track_grown), then below against
+        // the exact ones from there.
+        const auto tg0 = Clock::now();
+        // E of the placed poses against the exact silhouettes (the report's energy.initial).
+        initial_energy = track::TrackProblem(model, tin, topt.weights, topt.backend).energy(poses);
+        const silhouette::SilhouetteSet grown = grown_set(sils, S.grow_px);
+        track::TrackInput tg = tin;
+        for (int t = 0; t < T; ++t) {
+          auto& m = tg.masks[static_cast<size_t>(t)];
+          m.clear();
+          for (int c : recon) m.push_back(grown.at(c, t)->mask());
+        }
+        JobContext gsub = ctx;
+        gsub.on_progress = [&](const ProgressInfo& p) {
+          ctx.report(base + p.fraction * 0.4 / S.iterations, "track", "iteration 1, grown silhouettes: " + p.message);
+        };
+        poses = track::track(model, tg, poses, topt, gsub).poses;
+        it_timing["track_grown"] = since(tg0);
+      }
       const track::TrackResult tr = track::track(model, tin, poses, topt, sub);
       poses = tr.poses;
-      if (k == 1) initial_energy = tr.initial;
+      if (k == 1 && !initial_energy) initial_energy = tr.initial;
       it_timing["track"] = since(tt0);
       if (on_snapshot)
         on_snapshot({"track", k, std::make_shared<const body::SkinnedModel>(model),
@@ -420,7 +445,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
       json curve = json::array();
       for (const auto& r : tr.curve) curve.push_back({{"iteration", r.iteration}, {"level", r.level_factor},
                                                       {"seconds", r.seconds}, {"energy", terms_json(r.energy)}});
-      write_json_atomic(dir / "energy.json", {{"initial", terms_json(tr.initial)}, {"after_track", after},
+      write_json_atomic(dir / "energy.json", {{"initial", terms_json(k == 1 && initial_energy ? *initial_energy : tr.initial)}, {"after_track", after},
                                               {"timing", it_timing}, {"curve", curve}});
       stamps.set("iter_" + std::to_string(k), stamp);
       if (on_snapshot)
