@@ -190,6 +190,12 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
 
   hull::Options hopt;
   hopt.voxel_m = S.voxel_mm / 1000.0;
+  // The silhouettes grown by grow_px (initial hull, grown first tracking), made once when needed.
+  std::optional<silhouette::SilhouetteSet> grown_sils;
+  auto grown_initial = [&]() -> const silhouette::SilhouetteSet& {
+    if (!grown_sils) grown_sils = grown_set(sils, S.grow_px);
+    return *grown_sils;
+  };
 
   // ---- Plain SFS (evaluation baseline) and the initial hull of grown silhouettes ----------
   t0 = Clock::now();
@@ -214,7 +220,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
     // hull still explains the window's own silhouettes (covers >= init_coverage of their pixels):
     // every frame for a still subject (the paper's choice), fewer where motion would carve
     // limbs away.
-    const silhouette::SilhouetteSet grown = grown_set(sils, S.grow_px);
+    const silhouette::SilhouetteSet& grown = grown_initial();
     const std::vector<double> steps = capture::estimate_turntable_motion(cap).steps_deg;
     hull::Options coarse = hopt;
     coarse.voxel_m = std::max(hopt.voxel_m, 0.01);
@@ -332,9 +338,12 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   tin.cameras = cap.cameras;
   tin.frames = cap.frames;
   tin.camera_indices = recon;
-  tin.masks.assign(static_cast<size_t>(T), {});
-  for (int t = 0; t < T; ++t)
-    for (int c : recon) tin.masks[static_cast<size_t>(t)].push_back(sils.at(c, t)->mask());
+  auto set_masks = [&](track::TrackInput& in, const silhouette::SilhouetteSet& set) {
+    in.masks.assign(static_cast<size_t>(T), {});
+    for (int t = 0; t < T; ++t)
+      for (int c : recon) in.masks[static_cast<size_t>(t)].push_back(set.at(c, t)->mask());
+  };
+  set_masks(tin, sils);
   track::TrackOptions topt;
   topt.optimizer = track::parse_optimizer(S.optimizer);
   topt.backend = track::parse_backend(options.backend);
@@ -345,9 +354,10 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   for (int k = 1; k <= S.iterations; ++k) {
     ctx.check_stop();
     const fs::path dir = project.iteration_dir(k);
+    const bool grown_pass = k == 1 && moved && S.first_track_grown && S.grow_px > 0;
     const std::string stamp = hash_text(prev_stamp + "iter" + std::to_string(k) + S.optimizer + options.backend +
                                          std::to_string(S.refine_grow_px) + "/" + std::to_string(S.outlier_views) +
-                                         (k == 1 && S.first_track_grown ? "/grown_track" : "") +
+                                         (grown_pass ? "/grown_track" : "") +
                                          (S.fit_cycles > 0 ? "/fit" : "") +
                                          (k == S.iterations && S.skinned_carve_px > 0 ? "/carve" + std::to_string(S.skinned_carve_px) : ""));
     json it_timing;
@@ -362,7 +372,6 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
       auto tt0 = Clock::now();
       JobContext sub = ctx;
       const double base = static_cast<double>(k - 1) / S.iterations;
-      const bool grown_pass = k == 1 && moved && S.first_track_grown && S.grow_px > 0;
       const double track_lo = grown_pass ? 0.4 : 0.0;  // share of the iteration's progress before the (exact) tracking
       sub.on_progress = [&](const ProgressInfo& p) {
         ctx.report(base + (track_lo + p.fraction * (0.8 - track_lo)) / S.iterations, "track",
@@ -375,13 +384,8 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
         const auto tg0 = Clock::now();
         // E of the placed poses against the exact silhouettes (the report's energy.initial).
         initial_energy = track::TrackProblem(model, tin, topt.weights, topt.backend).energy(poses);
-        const silhouette::SilhouetteSet grown = grown_set(sils, S.grow_px);
         track::TrackInput tg = tin;
-        for (int t = 0; t < T; ++t) {
-          auto& m = tg.masks[static_cast<size_t>(t)];
-          m.clear();
-          for (int c : recon) m.push_back(grown.at(c, t)->mask());
-        }
+        set_masks(tg, grown_initial());
         JobContext gsub = ctx;
         gsub.on_progress = [&](const ProgressInfo& p) {
           ctx.report(base + p.fraction * 0.4 / S.iterations, "track", "iteration 1, grown silhouettes: " + p.message);
