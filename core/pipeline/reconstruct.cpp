@@ -436,6 +436,12 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
         refine::SilhouetteFitOptions fo;
         fo.rounds = 4;
         fo.max_total_m = 0.012;
+        // The outline vertices' raw reading (SilhouetteFitOptions::outline_correction off)
+        // leaves these intermediate models a fraction of a pixel larger than the silhouettes;
+        // they are only tracked against, and measured that way the iterations end better
+        // (wobble 0.9765 held-out against 0.9745 with the corrected reading, plaid 0.955
+        // against 0.951). The final model's fit below reads the corrected offset.
+        fo.outline_correction = false;
         const refine::SilhouetteFitResult fr = refine::fit_to_silhouettes(model, poses, cap, sils, fo, ctx);
         model = fr.model;
         it_timing["silhouette_fit"] = fit_json(fr, since(tf0));
@@ -470,7 +476,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   if (S.iterations > 0) {
     ctx.check_stop();
     const auto tt0 = Clock::now();
-    const std::string stamp = hash_text(prev_stamp + "final_track" + std::to_string(S.fit_cycles));
+    const std::string stamp = hash_text(prev_stamp + "final_track" + std::to_string(S.fit_cycles) + "/outline_corrected");
     const fs::path fin = project.path("final");
     if (stamps.fresh("final_track", stamp, {fin / "poses.json", fin / "energy.json", fin / "rest.ply", fin / "weights.json"})) {
       poses = load_poses(fin / "poses.json", placed.skeleton);

@@ -30,6 +30,32 @@ bool on_outline(const cv::Mat& m, int x, int y) {
   return any_in && any_out;
 }
 
+/// Signed distance in pixels from the pixel centre (x, y) to the outline of a 0/255 mask, with
+/// the convention of silhouette::Silhouette (positive outside, +-0.5 at the pixels on either side
+/// of the outline), searched within `reach` pixels (farther counts as reach + 0.5).
+float outline_distance_at(const cv::Mat& m, int x, int y, int reach) {
+  const auto at = [&](int xx, int yy) {
+    return xx >= 0 && yy >= 0 && xx < m.cols && yy < m.rows && m.at<std::uint8_t>(yy, xx) != 0;
+  };
+  const bool in = at(x, y);
+  int best2 = (reach + 1) * (reach + 1);
+  for (int dy = -reach; dy <= reach; ++dy)
+    for (int dx = -reach; dx <= reach; ++dx)
+      if (dx * dx + dy * dy < best2 && at(x + dx, y + dy) != in) best2 = dx * dx + dy * dy;
+  const float d = std::sqrt(static_cast<float>(best2));
+  return in ? 0.5f - d : d - 0.5f;
+}
+
+/// The same, bilinear between the four pixel centres around (u, v).
+float outline_distance(const cv::Mat& m, double u, double v, int reach) {
+  const int x0 = static_cast<int>(std::floor(u)), y0 = static_cast<int>(std::floor(v));
+  const float fx = static_cast<float>(u - x0), fy = static_cast<float>(v - y0);
+  const float d00 = outline_distance_at(m, x0, y0, reach), d10 = outline_distance_at(m, x0 + 1, y0, reach);
+  const float d01 = outline_distance_at(m, x0, y0 + 1, reach), d11 = outline_distance_at(m, x0 + 1, y0 + 1, reach);
+  const float top = d00 + fx * (d10 - d00), bot = d01 + fx * (d11 - d01);
+  return top + fy * (bot - top);
+}
+
 std::uint8_t mask_at(const cv::Mat& m, double u, double v) {
   const int x = static_cast<int>(std::lround(u)), y = static_cast<int>(std::lround(v));
   if (x < 0 || y < 0 || x >= m.cols || y >= m.rows) return 0;
@@ -57,7 +83,8 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
 
   // Every view renders the posed model; its outline vertices (normal across the ray, facing
   // out of the rendered silhouette) read the observed signed distance at their sub-pixel
-  // position: positive = the model reaches beyond the silhouette there, so move in.
+  // position, less (outline_correction) the rendered model's own signed distance there: positive
+  // = the model's outline reaches beyond the silhouette there, so move in.
   auto measure = [&](const std::vector<geometry::Vec3f>& rest) {
     std::vector<long long> xors(F, 0);
     std::vector<std::vector<float>> sums(F, std::vector<float>(V, 0.f));
@@ -94,7 +121,11 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
           // An outer outline: outside the rendered silhouette just beyond, inside just before.
           if (mask_at(buf.mask, uv.x() + 1.5 * dir.x(), uv.y() + 1.5 * dir.y()) != 0) continue;
           if (mask_at(buf.mask, uv.x() - 1.5 * dir.x(), uv.y() - 1.5 * dir.y()) == 0) continue;
-          const double e = std::clamp(static_cast<double>(sil.sample(uv.x(), uv.y())), -opt.clamp_px, opt.clamp_px);
+          // Observed signed distance (positive: the model reaches beyond the silhouette), less
+          // the vertex's own offset from the rendered outline (outline_correction).
+          double e = sil.sample(uv.x(), uv.y());
+          if (opt.outline_correction) e -= outline_distance(buf.mask, uv.x(), uv.y(), 3);
+          e = std::clamp(e, -opt.clamp_px, opt.clamp_px);
           sums[fi][k] += static_cast<float>(-e / px_per_m);
           ++counts[fi][k];
         }

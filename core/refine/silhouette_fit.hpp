@@ -27,6 +27,12 @@ struct SilhouetteFitOptions {
   double max_normal_dot = 0.35;   // |n . ray| below this for an outline vertex
   double smooth = 2.0;            // weight of the smoothness term (per edge) against one view
   int smooth_iterations = 30;     // Jacobi iterations of the smoothing solve
+  /// An outline vertex (|n . ray| up to max_normal_dot, within a pixel of the rendered outline)
+  /// projects up to a pixel inside the model's own outline, so the observed silhouette's signed
+  /// distance read there overstates how far the outline falls short: on its own it settles the
+  /// model about a third of a pixel larger than the silhouettes. On, the wanted offset is the
+  /// observed signed distance less the rendered model's own signed distance at the same point.
+  bool outline_correction = true;
 };
 
 struct SilhouetteFitResult {

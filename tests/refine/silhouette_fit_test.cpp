@@ -74,3 +74,26 @@ TEST(SilhouetteFit, ChecksItsInputAndStops) {
   ctx.stop = stop.get_token();
   EXPECT_THROW(refine::fit_to_silhouettes(s.model, s.poses, s.cap, s.sils, {}, ctx), Cancelled);
 }
+
+// The outline vertices lie up to a pixel inside the model's own outline; read alone, the observed
+// signed distance there settles the model larger than the silhouettes. Corrected by the model's own
+// signed distance, the fit ends closer to the silhouettes and to the body, from too thin and from
+// too fat a start alike.
+TEST(SilhouetteFit, OutlineCorrectionRemovesTheOutwardBias) {
+  for (const double shrink : {0.004, -0.004}) {
+    const FitScene s = make_setup(shrink);
+    refine::SilhouetteFitOptions raw;
+    raw.outline_correction = false;
+    raw.rounds = 8;
+    refine::SilhouetteFitOptions corrected = raw;
+    corrected.outline_correction = true;
+    const refine::SilhouetteFitResult a = refine::fit_to_silhouettes(s.model, s.poses, s.cap, s.sils, raw, {});
+    const refine::SilhouetteFitResult b = refine::fit_to_silhouettes(s.model, s.poses, s.cap, s.sils, corrected, {});
+    const double da = mean_distance_to_body(s, a.model.rest), db = mean_distance_to_body(s, b.model.rest);
+    std::printf("[fit] start %+.0f mm: XOR %lld -> raw %lld / corrected %lld px, body->model mean raw %.2f / corrected %.2f mm\n",
+                -1000 * shrink, a.xor_per_round.front(), a.xor_per_round.back(), b.xor_per_round.back(), 1000 * da,
+                1000 * db);
+    EXPECT_LT(static_cast<double>(b.xor_per_round.back()), 0.6 * static_cast<double>(a.xor_per_round.back()));
+    EXPECT_LE(db, da);
+  }
+}
