@@ -309,12 +309,20 @@ class FastSolver {
         }
       }
       const double c = factor_ / area;
-      const Eigen::Map<const VecX> rv(r.data(), n), wv(w.data(), n);
-      const auto R = rows.topRows(n);
-      L.A.noalias() += c * R.transpose() * wv.asDiagonal() * R;
-      L.g.noalias() += c * R.transpose() * (wv.cwiseProduct(rv));
+      // Rows scaled by sqrt(w): A += c R^T W R as a symmetric rank update (half the products of
+      // the general one), g += c R^T W r.
+      auto R = rows.topRows(n);
+      VecX sw_r(n);
+      for (int i = 0; i < n; ++i) {
+        const double sw = std::sqrt(w[static_cast<size_t>(i)]);
+        R.row(i) *= sw;
+        sw_r[i] = sw * r[static_cast<size_t>(i)];
+      }
+      L.A.selfadjointView<Eigen::Lower>().rankUpdate(R.transpose(), c);
+      L.g.noalias() += c * R.transpose() * sw_r;
       L.surrogate += c * view_cost;
     }
+    L.A.triangularView<Eigen::StrictlyUpper>() = L.A.transpose();
     return L;
   }
 
