@@ -119,15 +119,16 @@ void rasterise_silhouette(const ProjectedMesh& p, const std::vector<geometry::Tr
     std::int64_t r2 = e2dx * (py0 - cy) - e2dy * (px0 - cx) - edge_bias(e2dx, e2dy);
     const std::int64_t sx0 = -e0dy * kSub, sx1 = -e1dy * kSub, sx2 = -e2dy * kSub;
     const std::int64_t sy0 = e0dx * kSub, sy1 = e1dx * kSub, sy2 = e2dx * kSub;
-    bool any = false;
+    // Branch-free inner loop (the triangles cover a few pixels each): every pixel of the box
+    // is or-ed with 255 where the three edge functions are >= 0.
+    std::uint8_t any = 0;
     for (int y = y0; y <= y1; ++y) {
       std::int64_t w0 = r0, w1 = r1, w2 = r2;
       std::uint8_t* row = out.mask.ptr<std::uint8_t>(y);
       for (int x = x0; x <= x1; ++x) {
-        if ((w0 | w1 | w2) >= 0) {
-          row[x] = 255;
-          any = true;
-        }
+        const std::uint8_t in = static_cast<std::uint8_t>(~static_cast<std::uint64_t>(w0 | w1 | w2) >> 63);
+        row[x] |= static_cast<std::uint8_t>(-in);
+        any |= in;
         w0 += sx0;
         w1 += sx1;
         w2 += sx2;
