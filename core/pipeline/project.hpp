@@ -64,6 +64,12 @@ struct ProjectSettings {
   /// (fit, full-resolution tracking pass) fit shape and poses alternately. 0 = neither (the
   /// paper's method as it is).
   int fit_cycles = 3;
+  /// Appearance term of the final step's tracking passes (track::FastOptions::photo_weight,
+  /// fast optimiser only; not in the paper, whose Sec. 5 names texture consistency as the
+  /// missing cue): every model vertex seen in two consecutive frames of a camera should show
+  /// the same band-passed image value there. Pins the twists of spine, arms and head that two
+  /// silhouettes 90° apart hardly see. 0 = off (silhouettes only).
+  double photo_weight = 2.0;
   /// Skinned carving of the last refinement (refine::skinned_carve): a point of the union of
   /// bone hulls is removed when, posed by Eq. 2 with the weights of the nearest model vertex at
   /// the tracked poses, it falls more than this many pixels outside a silhouette (the union

@@ -8,6 +8,8 @@
 #include <functional>
 #include <sstream>
 
+#include "core/util/parallel.hpp"
+
 #include "core/body/bone_heat.hpp"
 #include "core/body/default_skeleton.hpp"
 #include "core/body/skeleton_fit.hpp"
@@ -471,12 +473,13 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   // fit_cycles, the rest shape and the poses are first fitted alternately to every silhouette:
   // cycles of (silhouette fit, short full-resolution tracking pass), the last pass being the
   // final one.
-  json final_energy, fit_cycles = json::array(), restarts_report = json::array();
+  json final_energy, fit_cycles = json::array(), restarts_report = json::array(), appearance_report;
   std::vector<double> sil_per_frame;  // E_sil of each frame, final model at its final poses
   if (S.iterations > 0) {
     ctx.check_stop();
     const auto tt0 = Clock::now();
-    const std::string stamp = hash_text(prev_stamp + "final_track" + std::to_string(S.fit_cycles) + "/outline_corrected");
+    const std::string stamp = hash_text(prev_stamp + "final_track" + std::to_string(S.fit_cycles) + "/outline_corrected" +
+                                        (S.photo_weight > 0 && S.optimizer == "fast" ? "/photo" + std::to_string(S.photo_weight) : ""));
     const fs::path fin = project.path("final");
     if (stamps.fresh("final_track", stamp, {fin / "poses.json", fin / "energy.json", fin / "rest.ply", fin / "weights.json"})) {
       poses = load_poses(fin / "poses.json", placed.skeleton);
@@ -486,7 +489,30 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
       sil_per_frame = fe.value("sil_per_frame", std::vector<double>{});
       fit_cycles = fe.value("silhouette_fit", json::array());
       restarts_report = fe.value("restarts", json::array());
+      appearance_report = fe.value("appearance", json());
     } else {
+      // The appearance term (ProjectSettings::photo_weight) compares the band-passed colour
+      // images of the reconstruct cameras; without images (a capture of masks only) the
+      // passes use the silhouettes alone.
+      const double photo_w = S.optimizer == "fast" ? S.photo_weight : 0.0;
+      json appearance = {{"weight", photo_w}};
+      if (photo_w > 0) {
+        const auto tl = Clock::now();
+        bool have = true;
+        for (int c : recon)
+          for (int t = 0; t < T && have; ++t) have = fs::exists(cap.image_path(c, t));
+        if (have) {
+          tin.photo.assign(static_cast<size_t>(T), std::vector<cv::Mat>(recon.size()));
+          tt::parallel_for(0, static_cast<size_t>(T) * recon.size(), [&](size_t i) {
+            const size_t t = i / recon.size(), k = i % recon.size();
+            tin.photo[t][k] = track::photometric_image(cap.load_image(recon[k], static_cast<int>(t)));
+          });
+        } else {
+          appearance["weight"] = 0.0;
+          appearance["note"] = "the capture has no colour image for every reconstruct view: silhouettes only";
+        }
+        appearance["load_seconds"] = since(tl);
+      }
       // Every pass of the final step: full resolution only (the poses are close already), with
       // at most lm LM iterations (fast) or powell passes (Powell) when given.
       auto final_pass = [&](const std::vector<Eigen::VectorXd>& init, int lm, int powell, const std::string& label,
@@ -495,6 +521,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
         sub.on_progress = [&](const ProgressInfo& p) { ctx.report(fraction0 + span * p.fraction, "track", label + p.message); };
         track::TrackOptions fopt = topt;
         fopt.fast.pyramid = {1};
+        fopt.fast.photo_weight = tin.photo.empty() ? 0.0 : photo_w;
         if (lm > 0) fopt.fast.iterations = lm;
         if (powell > 0) fopt.powell.max_iterations = powell;
         return track::track(model, tin, init, fopt, sub);
@@ -513,8 +540,12 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
         }
         // Between fits a short pass (the poses move little); the last runs to convergence.
         const auto tq = Clock::now();
-        tr = final_pass(poses, last ? 0 : 3, last ? 0 : 2, "final model: ", 0.9, 0.05);
+        // With the appearance term the last pass is held to 6 LM iterations (it needs fewer
+        // rejected steps but each costs about twice as much; 10 gain < 0.0003 held-out).
+        tr = final_pass(poses, last ? (tin.photo.empty() ? 0 : 6) : 3, last ? 0 : 2, "final model: ", 0.9, 0.05);
         poses = tr.poses;
+        if (last && tr.photo_pairs > 0)
+          appearance.update({{"samples", tr.photo_samples}, {"pairs", tr.photo_pairs}, {"gradient_scale", tr.photo_scale}});
         if (!fit_cycles.empty()) fit_cycles.back()["track_seconds"] = since(tq);
       }
       // Restarts: a frame whose E_sil stands far above the others' is usually a local minimum
@@ -548,11 +579,12 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
       }
       final_energy = terms_json(tr.final);
       sil_per_frame = tr.final_sil_per_frame;
+      appearance_report = appearance;
       save_skinned_model(fin, model);
       save_poses(fin / "poses.json", model.skeleton, poses);
       write_json_atomic(fin / "energy.json", {{"initial", terms_json(tr.initial)}, {"after_track", final_energy},
                                               {"sil_per_frame", sil_per_frame}, {"silhouette_fit", fit_cycles},
-                                              {"restarts", restarts_report}});
+                                              {"restarts", restarts_report}, {"appearance", appearance}});
       stamps.set("final_track", stamp);
     }
     timing["final_track"] = since(tt0);
@@ -562,6 +594,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   }
   report["silhouette_fit"] = fit_cycles;
   report["restarts"] = restarts_report;
+  if (!appearance_report.is_null()) report["appearance"] = appearance_report;
   save_skinned_model(project.path("final"), model);
   save_poses(project.path("final/poses.json"), model.skeleton, poses);
   const geometry::Mesh final_mesh = body::pose_mesh(model, poses[0]);

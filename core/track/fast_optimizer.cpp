@@ -22,6 +22,8 @@
 #include <Eigen/Sparse>
 #include <opencv2/imgproc.hpp>
 
+#include "core/geometry/mesh.hpp"
+#include "core/texture/depth_raster.hpp"
 #include "core/track/pose_jacobian.hpp"
 #include "core/track/tracker.hpp"
 #include "core/util/error.hpp"
@@ -57,6 +59,13 @@ struct FrameLin {
   VecX g;                // gradient (1/2 of it, i.e. J^T W r)
   std::vector<Eigen::Vector3d> feet;
   MatX Jfeet;            // (3 * points) x D
+  // Appearance term (FastOptions::photo_weight): per view, the value (/ g) at each sample
+  // vertex of this frame and its row d value / dθ; then the blocks of the pair (t-1, t).
+  std::vector<VecX> photo_value;
+  std::vector<MatX> photo_row;
+  double photo = 0;      // cost of the pair (t-1, t)
+  MatX P_tt, P_pp, P_tp; // Gauss-Newton blocks (t,t), (t-1,t-1), J_t^T W J_{t-1}
+  VecX pg_t, pg_p;       // gradient parts of frames t and t-1
 };
 
 capture::Camera scaled_camera(const capture::Camera& c, int f) {
@@ -161,12 +170,140 @@ class FastSolver {
     });
   }
 
+  bool photo_active() const { return photo_on_; }
+
+  /// The appearance term's samples at the poses tracking starts from (full resolution only):
+  /// per frame and view the vertices seen there (front-facing, unoccluded by the z-buffer, at
+  /// least photo_edge_px from an occlusion edge, on texture), and the pairs of consecutive
+  /// frames' samples of the same vertex.
+  void prepare_photo(const std::vector<VecX>& poses) {
+    photo_on_ = false;
+    const auto& in = p_.input();
+    if (o_.photo_weight <= 0 || in.photo.empty() || factor_ != 1) return;
+    const int T = p_.frame_count(), K = p_.view_count();
+    const auto& tris = p_.model().rest.triangles;
+    photo_verts_.assign(T, std::vector<std::vector<int>>(K));
+    std::vector<std::vector<std::vector<float>>> grads(T, std::vector<std::vector<float>>(K));
+    tt::parallel_for(0, static_cast<size_t>(T) * K, [&](size_t i) {
+      const int t = static_cast<int>(i) / K, k = static_cast<int>(i) % K;
+      const auto posed = p_.posed_vertices(poses[t]);
+      const auto normals = geometry::vertex_normals(posed, tris);
+      const capture::Camera& cam = in.camera(k);
+      const Eigen::Matrix4d cft = in.camera_from_table(k, t);
+      const capture::Projector proj(cam, cft);
+      // Visibility from a half-resolution z-buffer; a sample is near an occlusion edge when the
+      // z-buffer at +-photo_edge_px (full-resolution pixels) around it is empty or jumps by
+      // more than 5 cm (a slanted surface changes by less over a few pixels).
+      const capture::Projector half(scaled_camera(cam, 2), cft);
+      const cv::Mat depth = texture::render_depth(posed, tris, half);
+      const int e = std::max(1, static_cast<int>(std::lround(0.5 * o_.photo_edge_px)));
+      auto depth_at = [&](int x, int y) { return x < 0 || y < 0 || x >= depth.cols || y >= depth.rows ? 0.f : depth.at<float>(y, x); };
+      const Eigen::Matrix3d R = cft.topLeftCorner<3, 3>();
+      const Eigen::Vector3d C = -R.transpose() * cft.topRightCorner<3, 1>();  // camera centre, table frame
+      const cv::Mat& img = in.photo[t][k];
+      for (size_t v = 0; v < posed.size(); ++v) {
+        const Eigen::Vector3d X = posed[v].cast<double>();
+        Eigen::Vector2d uv;
+        if (!proj.project(X, uv)) continue;
+        const int x = static_cast<int>(std::lround(uv.x())), y = static_cast<int>(std::lround(uv.y()));
+        if (x < 2 || y < 2 || x >= cam.width - 2 || y >= cam.height - 2) continue;
+        const Eigen::Vector3d view = (C - X).normalized();
+        if (normals[v].cast<double>().dot(view) < o_.photo_min_cos) continue;
+        Eigen::Vector2d uh;
+        half.project(X, uh);
+        const int hx = static_cast<int>(std::lround(uh.x())), hy = static_cast<int>(std::lround(uh.y()));
+        const double z = proj.depth(X);
+        const float zb = depth_at(hx, hy);
+        if (zb <= 0 || std::abs(zb - z) > 0.015) continue;
+        bool near_edge = false;
+        for (int dy = -e; dy <= e && !near_edge; dy += e)
+          for (int dx = -e; dx <= e && !near_edge; dx += e) {
+            const float zn = depth_at(hx + dx, hy + dy);
+            near_edge = zn <= 0 || std::abs(zn - z) > 0.05;
+          }
+        if (near_edge) continue;
+        Eigen::Vector2d g;
+        sample(img, uv, g);
+        if (g.norm() < o_.photo_min_gradient) continue;
+        photo_verts_[t][k].push_back(static_cast<int>(v));
+        grads[t][k].push_back(static_cast<float>(g.norm()));
+      }
+    });
+    std::vector<float> all;
+    for (const auto& f : grads)
+      for (const auto& v : f) all.insert(all.end(), v.begin(), v.end());
+    if (all.empty()) return;
+    std::nth_element(all.begin(), all.begin() + all.size() / 2, all.end());
+    photo_scale_ = all[all.size() / 2];
+    photo_pairs_.assign(T, std::vector<std::vector<std::pair<int, int>>>(K));
+    for (int t = 1; t < T; ++t)
+      for (int k = 0; k < K; ++k) {
+        const auto &a = photo_verts_[t][k], &b = photo_verts_[t - 1][k];
+        for (size_t i = 0, j = 0; i < a.size() && j < b.size();) {
+          if (a[i] < b[j]) ++i;
+          else if (b[j] < a[i]) ++j;
+          else photo_pairs_[t][k].push_back({static_cast<int>(i++), static_cast<int>(j++)});
+        }
+      }
+    photo_on_ = true;
+    photo_samples_ = photo_pair_count_ = 0;
+    for (const auto& f : photo_verts_)
+      for (const auto& v : f) photo_samples_ += static_cast<long>(v.size());
+    for (const auto& f : photo_pairs_)
+      for (const auto& v : f) photo_pair_count_ += static_cast<long>(v.size());
+  }
+
+  /// The pair terms (t-1, t) of the appearance term into lins[t] (t >= 1).
+  void photo_pairs(std::vector<FrameLin>& lins) const {
+    if (!photo_on_) return;
+    const int D = p_.dof_count(), K = p_.view_count();
+    tt::parallel_for(1, lins.size(), [&](size_t t) {
+      FrameLin& L = lins[t];
+      const FrameLin& P = lins[t - 1];
+      L.P_tt = MatX::Zero(D, D);
+      L.P_pp = MatX::Zero(D, D);
+      L.P_tp = MatX::Zero(D, D);
+      L.pg_t = VecX::Zero(D);
+      L.pg_p = VecX::Zero(D);
+      L.photo = 0;
+      const double h = o_.photo_huber_px;
+      for (int k = 0; k < K; ++k) {
+        const auto& pairs = photo_pairs_[t][static_cast<size_t>(k)];
+        if (pairs.empty()) continue;
+        const capture::Camera& cam = p_.input().camera(k);
+        const double c = o_.photo_weight / (static_cast<double>(cam.width) * cam.height);
+        const Eigen::Index n = static_cast<Eigen::Index>(pairs.size());
+        MatX Rt(n, D), Rp(n, D);
+        VecX swr(n);
+        for (Eigen::Index i = 0; i < n; ++i) {
+          const auto [a, b] = pairs[static_cast<size_t>(i)];
+          const double r = L.photo_value[k][a] - P.photo_value[k][b];
+          const double ar = std::abs(r);
+          const double hw = ar <= h ? 1.0 : h / ar;
+          L.photo += c * (ar <= h ? r * r : 2 * h * ar - h * h);
+          const double sw = std::sqrt(hw);
+          Rt.row(i) = sw * L.photo_row[k].row(a);
+          Rp.row(i) = sw * P.photo_row[k].row(b);
+          swr[i] = sw * r;
+        }
+        L.P_tt.selfadjointView<Eigen::Lower>().rankUpdate(Rt.transpose(), c);
+        L.P_pp.selfadjointView<Eigen::Lower>().rankUpdate(Rp.transpose(), c);
+        L.P_tp.noalias() += c * Rt.transpose() * Rp;
+        L.pg_t.noalias() += c * Rt.transpose() * swr;
+        L.pg_p.noalias() -= c * Rp.transpose() * swr;
+      }
+      L.P_tt.triangularView<Eigen::StrictlyUpper>() = L.P_tt.transpose();
+      L.P_pp.triangularView<Eigen::StrictlyUpper>() = L.P_pp.transpose();
+    });
+  }
+
   FrameLin linearise(int t, const VecX& theta) {
     const int D = p_.dof_count();
     const auto& model = p_.model();
     FrameLin L;
     L.A = MatX::Zero(D, D);
     L.g = VecX::Zero(D);
+    L.Jfeet.resize(0, D);  // a skeleton without feet has no Eq. 6 rows
     const PoseDerivatives d = pose_derivatives(model.skeleton, theta, rest_inverse_);
     const auto posed = body::skin_vertices(model.rest.vertices, model.weights, d.H);  // Eq. 2
     for (int b : p_.foot_bones()) {
@@ -182,6 +319,11 @@ class FastSolver {
     }
     const double huber = o_.huber_px;  // pixels of this level
     std::vector<char> flag(posed.size()), front;
+    if (photo_on_) {
+      L.photo_value.resize(static_cast<size_t>(p_.view_count()));
+      L.photo_row.resize(static_cast<size_t>(p_.view_count()));
+    }
+    Eigen::Matrix<double, 3, Eigen::Dynamic> Jv(3, D);
     for (int k = 0; k < p_.view_count(); ++k) {
       LevelImage& li = level_[t][k];
       const capture::Projector proj(li.cam, li.camera_from_table);
@@ -218,6 +360,10 @@ class FastSolver {
           for (int dx = -1; dx <= 1 && !boundary; ++dx) boundary = !model_at(x + dx, y + dy);
         if (boundary) verts.push_back(static_cast<int>(v));
       }
+      if (verts.empty() && photo_on_) {  // keep the appearance samples' sizes (values stay 0)
+        L.photo_value[static_cast<size_t>(k)] = VecX::Zero(static_cast<Eigen::Index>(photo_verts_[t][static_cast<size_t>(k)].size()));
+        L.photo_row[static_cast<size_t>(k)] = MatX::Zero(static_cast<Eigen::Index>(photo_verts_[t][static_cast<size_t>(k)].size()), D);
+      }
       if (verts.empty()) {  // nothing of the model in view: as bad as missing every input contour pixel
         L.surrogate += factor_ / area * static_cast<double>(li.contour.size()) * huber * huber * 4;
         continue;
@@ -233,7 +379,6 @@ class FastSolver {
       const int N = static_cast<int>(verts.size());
       MatX Ju_all(2 * static_cast<Eigen::Index>(N), D);
       auto Ju = [&](int i) { return Ju_all.middleRows<2>(2 * static_cast<Eigen::Index>(i)); };
-      Eigen::Matrix<double, 3, Eigen::Dynamic> Jv(3, D);
       for (int i = 0; i < N; ++i) {
         const int v = verts[i];
         skinned_vertex_jacobian(d, model.weights, v, model.rest.vertices[v], Jv);
@@ -308,6 +453,24 @@ class FastSolver {
           push(dn, 1.0, -(dv / dn).transpose() * Ju(best));
         }
       }
+      if (photo_on_) {
+        // Appearance samples of this view: value and d value / dθ, both / g.
+        const auto& vs = photo_verts_[t][static_cast<size_t>(k)];
+        const cv::Mat& img = p_.input().photo[t][k];
+        VecX& val = L.photo_value[static_cast<size_t>(k)];
+        MatX& prow = L.photo_row[static_cast<size_t>(k)];
+        val.resize(static_cast<Eigen::Index>(vs.size()));
+        prow.resize(static_cast<Eigen::Index>(vs.size()), D);
+        for (size_t i = 0; i < vs.size(); ++i) {
+          const int v = vs[i];
+          Eigen::Vector2d grad;
+          val[static_cast<Eigen::Index>(i)] = sample(img, pm.uv[v].cast<double>(), grad) / photo_scale_;
+          skinned_vertex_jacobian(d, model.weights, v, model.rest.vertices[v], Jv);
+          const Eigen::Vector3d Xc = proj.P.leftCols<3>() * posed[v].cast<double>() + proj.P.col(3);
+          prow.row(static_cast<Eigen::Index>(i)).noalias() =
+              (grad.transpose() / photo_scale_) * ((projection_jacobian(proj, Xc) * proj.P.leftCols<3>()) * Jv);
+        }
+      }
       const double c = factor_ / area;
       // Rows scaled by sqrt(w): A += c R^T W R as a symmetric rank update (half the products of
       // the general one), g += c R^T W r.
@@ -339,6 +502,7 @@ class FastSolver {
     });
     if (stop) throw Cancelled();
     renders_ += static_cast<long>(poses.size());
+    photo_pairs(lins);
     return lins;
   }
 
@@ -347,7 +511,7 @@ class FastSolver {
   /// Surrogate of Eq. 3: silhouettes plus the exact priors.
   double total(const std::vector<FrameLin>& lins, const std::vector<VecX>& poses) const {
     double e = 0;
-    for (const auto& l : lins) e += l.surrogate;
+    for (const auto& l : lins) e += l.surrogate + l.photo;
     const double sk = kin_scale(), ss = std::sqrt(p_.weights().alpha_smooth);
     for (size_t t = 1; t < lins.size(); ++t) {
       for (size_t i = 0; i < lins[t].feet.size(); ++i) e += (sk * (lins[t].feet[i] - lins[0].feet[i])).squaredNorm();
@@ -368,6 +532,13 @@ class FastSolver {
       diag[t] += lins[t].A;
       g[t] += lins[t].g;
       if (t == 0) continue;
+      if (photo_on_) {
+        diag[t] += lins[t].P_tt;
+        diag[t - 1] += lins[t].P_pp;
+        sub[t] -= lins[t].P_tp;  // block (t, t-1): J_t^T W (-J_{t-1})
+        g[t] += lins[t].pg_t;
+        g[t - 1] += lins[t].pg_p;
+      }
       // Eq. 6: r = sk (X_t - X_0), dr/dθ_t = sk Jf_t, dr/dθ_0 = -sk Jf_0.
       const MatX Jt = sk * lins[t].Jfeet, J0 = -sk * lins[0].Jfeet;
       VecX r(Jt.rows());
@@ -431,6 +602,11 @@ class FastSolver {
   std::vector<std::vector<LevelImage>> level_;
   int factor_ = 1;
   long renders_ = 0;
+  bool photo_on_ = false;
+  double photo_scale_ = 1;
+  long photo_samples_ = 0, photo_pair_count_ = 0;
+  std::vector<std::vector<std::vector<int>>> photo_verts_;                  // [t][k] sorted vertex ids
+  std::vector<std::vector<std::vector<std::pair<int, int>>>> photo_pairs_;  // [t][k] (index in t, index in t-1)
 };
 
 }  // namespace
@@ -459,6 +635,7 @@ TrackResult track_fast(const TrackProblem& P, std::vector<VecX> poses, const Fas
   for (int li = 0; li < levels; ++li) {
     const int f = pyramid[li];
     S.build_level(f);
+    if (f == 1) S.prepare_photo(poses);
     auto lins = S.linearise_all(poses);
     double F = S.total(lins, poses);
     double lambda = 1e-3;
@@ -484,7 +661,7 @@ TrackResult track_fast(const TrackProblem& P, std::vector<VecX> poses, const Fas
       for (size_t t = 0; t < lins.size(); ++t) sil[t] = lins[t].xor_energy;
       const EnergyTerms e = P.combine(sil, poses);
       res.curve.push_back({++iteration, f, e, seconds(), S.renders_ + P.frame_count()});
-      if (f == 1 && e.total < best_e) {
+      if (f == 1 && (S.photo_active() || e.total < best_e)) {
         best_e = e.total;
         best = poses;
       }
@@ -496,6 +673,11 @@ TrackResult track_fast(const TrackProblem& P, std::vector<VecX> poses, const Fas
     }
   }
   res.poses = best;
+  if (S.photo_active()) {
+    res.photo_samples = S.photo_samples_;
+    res.photo_pairs = S.photo_pair_count_;
+    res.photo_scale = S.photo_scale_;
+  }
   res.final = P.energy(best, &res.final_sil_per_frame);
   res.evaluations = S.renders_ + 2L * P.frame_count();
   res.seconds = seconds();

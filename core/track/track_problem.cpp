@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include <Eigen/Dense>
+#include <opencv2/imgproc.hpp>
 
 #include "core/util/error.hpp"
 #include "core/util/parallel.hpp"
@@ -27,7 +28,11 @@ void TrackInput::validate() const {
   for (int t = 0; t < frame_count(); ++t) {
     if (static_cast<int>(masks[t].size()) != view_count())
       input_error("track input: frame " + std::to_string(t) + ": expected " + std::to_string(view_count()) + " masks");
+    if (!photo.empty() && (photo.size() != masks.size() || static_cast<int>(photo[t].size()) != view_count()))
+      input_error("track input: frame " + std::to_string(t) + ": expected " + std::to_string(view_count()) + " photometric images");
     for (int k = 0; k < view_count(); ++k) {
+      if (!photo.empty() && (photo[t][k].type() != CV_32FC1 || photo[t][k].size() != masks[t][k].size()))
+        input_error("track input: frame " + std::to_string(t) + " camera " + camera(k).name + ": photometric image must be float of the mask's size");
       const cv::Mat& m = masks[t][k];
       const auto& cam = camera(k);
       if (m.empty() || m.type() != CV_8UC1 || m.cols != cam.width || m.rows != cam.height)
@@ -35,6 +40,16 @@ void TrackInput::validate() const {
                     std::to_string(cam.width) + "x" + std::to_string(cam.height));
     }
   }
+}
+
+cv::Mat photometric_image(const cv::Mat& bgr) {
+  cv::Mat grey, f, fine, coarse;
+  if (bgr.channels() == 3) cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  else grey = bgr;
+  grey.convertTo(f, CV_32F);
+  cv::GaussianBlur(f, fine, cv::Size(0, 0), 1.2);
+  cv::GaussianBlur(f, coarse, cv::Size(0, 0), 8.0);
+  return fine - coarse;
 }
 
 TrackInput make_track_input(const capture::Capture& cap) {

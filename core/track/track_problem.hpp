@@ -39,6 +39,9 @@ struct TrackInput {
   std::vector<capture::Frame> frames;       // frame t: table_to_world
   std::vector<int> camera_indices;          // cameras used (the reconstruct cameras)
   std::vector<std::vector<cv::Mat>> masks;  // masks[t][k] of camera camera_indices[k], CV_8UC1, >= 128 is the subject
+  /// Optional: photo[t][k] = photometric_image() of the colour image (the fast optimiser's
+  /// appearance term, FastOptions::photo_weight); empty when not used.
+  std::vector<std::vector<cv::Mat>> photo;
 
   int frame_count() const { return static_cast<int>(frames.size()); }
   int view_count() const { return static_cast<int>(camera_indices.size()); }
@@ -48,6 +51,11 @@ struct TrackInput {
   /// InputError naming the frame/camera for missing or mis-sized masks, bad indices.
   void validate() const;
 };
+
+/// The image the appearance term compares: grey levels (0-255) band-passed (difference of
+/// Gaussians, sigma 1.2 and 8 px), which keeps the texture and drops the smooth shading that
+/// changes as the table turns the surface under the lights. CV_32FC1 of the image's size.
+cv::Mat photometric_image(const cv::Mat& bgr);
 
 /// The reconstruct cameras of a capture with their masks (loaded from masks/; InputError when absent).
 TrackInput make_track_input(const capture::Capture& cap);

@@ -44,6 +44,22 @@ struct FastOptions {
   /// back: E_sil 0.024 instead of 0.0045 at the end).
   double huber_px = 3.0;
   double min_rel_decrease = 2e-4;             // a level ends when an iteration gains less
+  /// Appearance term (not in the paper; its Sec. 5 names texture consistency as the missing
+  /// cue): 0 turns it off; needs TrackInput::photo and runs at full resolution only. For every
+  /// model vertex seen by a camera in two consecutive frames (front-facing, unoccluded, away
+  /// from occlusion edges, on texture), the band-passed image value at its projection in frame
+  /// t should equal the one in frame t-1: residual (G_t(u_v(θ_t)) - G_{t-1}(u_v(θ_{t-1}))) / g,
+  /// g the median image gradient of the samples, i.e. pixels of misregistration along the
+  /// texture's gradient; Huber at photo_huber_px; each sample weighs photo_weight input-contour
+  /// pixels. It couples consecutive frames like Eq. 5 does, and pins the twists of spine, arms
+  /// and head that two silhouettes 90° apart hardly see. Visibility is fixed at the poses
+  /// track_fast starts from. With it, the poses kept are the last LM iterate (the surrogate
+  /// falls monotonically), not those of lowest XOR energy.
+  double photo_weight = 0;
+  double photo_huber_px = 1.0;
+  double photo_min_cos = 0.4;   // |n · view| of a sample at least
+  double photo_edge_px = 3.0;   // samples at least this far from occlusion edges
+  double photo_min_gradient = 1.0;  // grey levels per pixel of the band-passed image
 };
 
 struct PowellTrackOptions {
@@ -80,6 +96,10 @@ struct TrackResult {
   std::string optimizer;
   double seconds = 0;
   long evaluations = 0;
+  // Appearance term (FastOptions::photo_weight), 0 when it was off: samples (vertex x view x
+  // frame), pairs of consecutive frames compared, and the gradient scale g (grey levels / px).
+  long photo_samples = 0, photo_pairs = 0;
+  double photo_scale = 0;
 };
 
 /// Tracks all frames. initial_poses: one pose (used for every frame, the paper's start) or one
