@@ -479,7 +479,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
     ctx.check_stop();
     const auto tt0 = Clock::now();
     const std::string stamp = hash_text(prev_stamp + "final_track" + std::to_string(S.fit_cycles) + "/outline_corrected" +
-                                        (S.photo_weight > 0 && S.optimizer == "fast" ? "/photo" + std::to_string(S.photo_weight) : ""));
+                                        (S.photo_weight > 0 && S.optimizer == "fast" ? "/photo_lcn" + std::to_string(S.photo_weight) : ""));
     const fs::path fin = project.path("final");
     if (stamps.fresh("final_track", stamp, {fin / "poses.json", fin / "energy.json", fin / "rest.ply", fin / "weights.json"})) {
       poses = load_poses(fin / "poses.json", placed.skeleton);

@@ -49,7 +49,19 @@ cv::Mat photometric_image(const cv::Mat& bgr) {
   grey.convertTo(f, CV_32F);
   cv::GaussianBlur(f, fine, cv::Size(0, 0), 1.2);
   cv::GaussianBlur(f, coarse, cv::Size(0, 0), 8.0);
-  return fine - coarse;
+  const cv::Mat band = fine - coarse;
+  // Local contrast normalisation: the shading is a smooth factor on the texture, so dividing
+  // by the local RMS of the band-passed image cancels it to first order; eps keeps flat
+  // regions (noise) from being amplified.
+  cv::Mat sq, rms;
+  cv::multiply(band, band, sq);
+  cv::GaussianBlur(sq, rms, cv::Size(0, 0), 6.0);
+  const double eps = 3.0;  // grey levels
+  rms += eps * eps;
+  cv::sqrt(rms, rms);
+  cv::Mat out;
+  cv::divide(band, rms, out, 30.0);
+  return out;
 }
 
 TrackInput make_track_input(const capture::Capture& cap) {

@@ -53,8 +53,11 @@ struct TrackInput {
 };
 
 /// The image the appearance term compares: grey levels (0-255) band-passed (difference of
-/// Gaussians, sigma 1.2 and 8 px), which keeps the texture and drops the smooth shading that
-/// changes as the table turns the surface under the lights. CV_32FC1 of the image's size.
+/// Gaussians, sigma 1.2 and 8 px), which keeps the texture and drops the smooth shading, then
+/// divided by the local RMS of the band (sigma 6 px, plus 3 grey levels so that flat regions
+/// stay flat) and scaled by 30: the shading that changes as the table turns the surface under
+/// the lights multiplies the texture by a smooth factor, which this cancels to first order.
+/// CV_32FC1 of the image's size.
 cv::Mat photometric_image(const cv::Mat& bgr);
 
 /// The reconstruct cameras of a capture with their masks (loaded from masks/; InputError when absent).
