@@ -62,7 +62,7 @@ struct FrameLin {
   // Appearance term (FastOptions::photo_weight): per view, the value (/ g) at each sample
   // vertex of this frame and its row d value / dθ; then the blocks of the pair (t-1, t).
   std::vector<VecX> photo_value;
-  std::vector<MatX> photo_row;
+  std::vector<Eigen::MatrixXf> photo_row;  // float: ~200k samples x D per set of frames
   double photo = 0;      // cost of the pair (t-1, t)
   MatX P_tt, P_pp, P_tp; // Gauss-Newton blocks (t,t), (t-1,t-1), J_t^T W J_{t-1}
   VecX pg_t, pg_p;       // gradient parts of frames t and t-1
@@ -282,8 +282,8 @@ class FastSolver {
           const double hw = ar <= h ? 1.0 : h / ar;
           L.photo += c * (ar <= h ? r * r : 2 * h * ar - h * h);
           const double sw = std::sqrt(hw);
-          Rt.row(i) = sw * L.photo_row[k].row(a);
-          Rp.row(i) = sw * P.photo_row[k].row(b);
+          Rt.row(i) = sw * L.photo_row[k].row(a).cast<double>();
+          Rp.row(i) = sw * P.photo_row[k].row(b).cast<double>();
           swr[i] = sw * r;
         }
         L.P_tt.selfadjointView<Eigen::Lower>().rankUpdate(Rt.transpose(), c);
@@ -362,7 +362,7 @@ class FastSolver {
       }
       if (verts.empty() && photo_on_) {  // keep the appearance samples' sizes (values stay 0)
         L.photo_value[static_cast<size_t>(k)] = VecX::Zero(static_cast<Eigen::Index>(photo_verts_[t][static_cast<size_t>(k)].size()));
-        L.photo_row[static_cast<size_t>(k)] = MatX::Zero(static_cast<Eigen::Index>(photo_verts_[t][static_cast<size_t>(k)].size()), D);
+        L.photo_row[static_cast<size_t>(k)] = Eigen::MatrixXf::Zero(static_cast<Eigen::Index>(photo_verts_[t][static_cast<size_t>(k)].size()), D);
       }
       if (verts.empty()) {  // nothing of the model in view: as bad as missing every input contour pixel
         L.surrogate += factor_ / area * static_cast<double>(li.contour.size()) * huber * huber * 4;
@@ -458,7 +458,7 @@ class FastSolver {
         const auto& vs = photo_verts_[t][static_cast<size_t>(k)];
         const cv::Mat& img = p_.input().photo[t][k];
         VecX& val = L.photo_value[static_cast<size_t>(k)];
-        MatX& prow = L.photo_row[static_cast<size_t>(k)];
+        Eigen::MatrixXf& prow = L.photo_row[static_cast<size_t>(k)];
         val.resize(static_cast<Eigen::Index>(vs.size()));
         prow.resize(static_cast<Eigen::Index>(vs.size()), D);
         for (size_t i = 0; i < vs.size(); ++i) {
@@ -467,8 +467,8 @@ class FastSolver {
           val[static_cast<Eigen::Index>(i)] = sample(img, pm.uv[v].cast<double>(), grad) / photo_scale_;
           skinned_vertex_jacobian(d, model.weights, v, model.rest.vertices[v], Jv);
           const Eigen::Vector3d Xc = proj.P.leftCols<3>() * posed[v].cast<double>() + proj.P.col(3);
-          prow.row(static_cast<Eigen::Index>(i)).noalias() =
-              (grad.transpose() / photo_scale_) * ((projection_jacobian(proj, Xc) * proj.P.leftCols<3>()) * Jv);
+          prow.row(static_cast<Eigen::Index>(i)) =
+              ((grad.transpose() / photo_scale_) * ((projection_jacobian(proj, Xc) * proj.P.leftCols<3>()) * Jv)).cast<float>();
         }
       }
       const double c = factor_ / area;
