@@ -43,15 +43,15 @@ body::SkinnedModel cylinder_model() {
       v.push_back(geometry::Vec3f(static_cast<float>(kRadius * std::cos(phi)), static_cast<float>(kRadius * std::sin(phi)),
                                   static_cast<float>(z)));
     }
-  auto id = [](int i, int j) { return static_cast<std::uint32_t>(i * kSegments + (j % kSegments)); };
+  auto id = [](int i, int j) { return i * kSegments + (j % kSegments); };
   for (int i = 0; i < kRings; ++i)
     for (int j = 0; j < kSegments; ++j) {
       f.push_back({id(i, j), id(i, j + 1), id(i + 1, j + 1)});
       f.push_back({id(i, j), id(i + 1, j + 1), id(i + 1, j)});
     }
-  const auto bottom = static_cast<std::uint32_t>(v.size());
+  const int bottom = static_cast<int>(v.size());
   v.push_back(geometry::Vec3f(0, 0, static_cast<float>(kZ0)));
-  const auto top = static_cast<std::uint32_t>(v.size());
+  const int top = static_cast<int>(v.size());
   v.push_back(geometry::Vec3f(0, 0, static_cast<float>(kZ1)));
   for (int j = 0; j < kSegments; ++j) {
     f.push_back({bottom, id(0, j + 1), id(0, j)});
