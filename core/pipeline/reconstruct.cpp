@@ -8,8 +8,6 @@
 #include <functional>
 #include <sstream>
 
-#include "core/util/parallel.hpp"
-
 #include "core/body/bone_heat.hpp"
 #include "core/body/default_skeleton.hpp"
 #include "core/body/skeleton_fit.hpp"
@@ -28,6 +26,7 @@
 #include "core/track/tracker.hpp"
 #include "core/util/error.hpp"
 #include "core/util/file_io.hpp"
+#include "core/util/parallel.hpp"
 
 namespace tt::pipeline {
 

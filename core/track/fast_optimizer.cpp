@@ -184,10 +184,12 @@ class FastSolver {
     const auto& tris = p_.model().rest.triangles;
     photo_verts_.assign(T, std::vector<std::vector<int>>(K));
     std::vector<std::vector<std::vector<float>>> grads(T, std::vector<std::vector<float>>(K));
-    tt::parallel_for(0, static_cast<size_t>(T) * K, [&](size_t i) {
-      const int t = static_cast<int>(i) / K, k = static_cast<int>(i) % K;
-      const auto posed = p_.posed_vertices(poses[t]);
-      const auto normals = geometry::vertex_normals(posed, tris);
+    // Per frame: the posed mesh and its normals once, then every view.
+    tt::parallel_for(0, static_cast<size_t>(T), [&](size_t ti) {
+     const int t = static_cast<int>(ti);
+     const auto posed = p_.posed_vertices(poses[t]);
+     const auto normals = geometry::vertex_normals(posed, tris);
+     for (int k = 0; k < K; ++k) {
       const capture::Camera& cam = in.camera(k);
       const Eigen::Matrix4d cft = in.camera_from_table(k, t);
       const capture::Projector proj(cam, cft);
@@ -228,6 +230,7 @@ class FastSolver {
         photo_verts_[t][k].push_back(static_cast<int>(v));
         grads[t][k].push_back(static_cast<float>(g.norm()));
       }
+     }
     });
     std::vector<float> all;
     for (const auto& f : grads)
@@ -327,6 +330,12 @@ class FastSolver {
     for (int k = 0; k < p_.view_count(); ++k) {
       LevelImage& li = level_[t][k];
       const capture::Projector proj(li.cam, li.camera_from_table);
+      // d(u, v)/dθ (2 x D) of model vertex v in this view (Eq. 2 then the projection).
+      auto pixel_jacobian = [&](int v) -> Eigen::Matrix<double, 2, Eigen::Dynamic> {
+        skinned_vertex_jacobian(d, model.weights, v, model.rest.vertices[v], Jv);
+        const Eigen::Vector3d Xc = proj.P.leftCols<3>() * posed[v].cast<double>() + proj.P.col(3);
+        return (projection_jacobian(proj, Xc) * proj.P.leftCols<3>()) * Jv;
+      };
       p_.renderer().render(posed, li.cam, li.camera_from_table, li.model, &li.projected);
       const double area = static_cast<double>(li.cam.width) * li.cam.height;
       L.xor_energy += static_cast<double>(xor_count(li.model, li.input)) / area;
@@ -379,12 +388,7 @@ class FastSolver {
       const int N = static_cast<int>(verts.size());
       MatX Ju_all(2 * static_cast<Eigen::Index>(N), D);
       auto Ju = [&](int i) { return Ju_all.middleRows<2>(2 * static_cast<Eigen::Index>(i)); };
-      for (int i = 0; i < N; ++i) {
-        const int v = verts[i];
-        skinned_vertex_jacobian(d, model.weights, v, model.rest.vertices[v], Jv);
-        const Eigen::Vector3d Xc = proj.P.leftCols<3>() * posed[v].cast<double>() + proj.P.col(3);
-        Ju(i).noalias() = (projection_jacobian(proj, Xc) * proj.P.leftCols<3>()) * Jv;
-      }
+      for (int i = 0; i < N; ++i) Ju(i) = pixel_jacobian(verts[i]);
       // Residual rows, weights (sampling weight x Huber) and values.
       std::vector<double> r, w;
       double view_cost = 0;
@@ -465,10 +469,7 @@ class FastSolver {
           const int v = vs[i];
           Eigen::Vector2d grad;
           val[static_cast<Eigen::Index>(i)] = sample(img, pm.uv[v].cast<double>(), grad) / photo_scale_;
-          skinned_vertex_jacobian(d, model.weights, v, model.rest.vertices[v], Jv);
-          const Eigen::Vector3d Xc = proj.P.leftCols<3>() * posed[v].cast<double>() + proj.P.col(3);
-          prow.row(static_cast<Eigen::Index>(i)) =
-              ((grad.transpose() / photo_scale_) * ((projection_jacobian(proj, Xc) * proj.P.leftCols<3>()) * Jv)).cast<float>();
+          prow.row(static_cast<Eigen::Index>(i)) = ((grad.transpose() / photo_scale_) * pixel_jacobian(v)).cast<float>();
         }
       }
       const double c = factor_ / area;
