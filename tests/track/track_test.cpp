@@ -148,7 +148,9 @@ TEST(Track, StopTokenIsHonouredWithinAFifthOfASecond) {
     ctx.stop = src.get_token();
     std::chrono::steady_clock::time_point asked;
     std::thread stopper([&] {
-      std::this_thread::sleep_for(std::chrono::milliseconds(opt == Optimizer::kFast ? 150 : 300));
+      // Well inside each run: the fast optimiser finishes this scene in about 0.1 s on a quick
+      // host (a stop at 150 ms came after it had finished there).
+      std::this_thread::sleep_for(std::chrono::milliseconds(opt == Optimizer::kFast ? 40 : 300));
       asked = std::chrono::steady_clock::now();
       src.request_stop();
     });
