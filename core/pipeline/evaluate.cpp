@@ -69,6 +69,40 @@ std::optional<double> joint_angle_error_deg(const body::Skeleton& a, const std::
   return sum / static_cast<double>(pairs.size() * frames);
 }
 
+std::optional<JointPositionError> joint_position_error(const body::Skeleton& a, const std::vector<Eigen::VectorXd>& pa,
+                                                        const body::Skeleton& b, const std::vector<Eigen::VectorXd>& pb) {
+  std::vector<std::pair<int, int>> pairs;  // (bone of a, bone of b)
+  for (int i = 0; i < a.bone_count(); ++i)
+    if (const int j = b.bone_index(a.bones[static_cast<size_t>(i)].name); j >= 0) pairs.push_back({i, j});
+  const size_t T = std::min(pa.size(), pb.size());
+  if (pairs.empty() || T == 0) return std::nullopt;
+  const size_t P = pairs.size();
+  std::vector<Eigen::Vector3d> d(T * P);  // tip of a - tip of b
+  for (size_t t = 0; t < T; ++t) {
+    const auto ta = body::tip_positions(a, body::forward_kinematics(a, pa[t]));
+    const auto tb = body::tip_positions(b, body::forward_kinematics(b, pb[t]));
+    for (size_t k = 0; k < P; ++k)
+      d[t * P + k] = ta[static_cast<size_t>(pairs[k].first)] - tb[static_cast<size_t>(pairs[k].second)];
+  }
+  JointPositionError e;
+  e.motion_per_frame_mm.assign(T, 0.0);
+  for (size_t k = 0; k < P; ++k) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (size_t t = 0; t < T; ++t) mean += d[t * P + k];
+    mean /= static_cast<double>(T);
+    double sum = 0;
+    for (size_t t = 0; t < T; ++t) {
+      const double m = (d[t * P + k] - mean).norm() * 1000.0;
+      sum += m;
+      e.motion_per_frame_mm[t] += m / static_cast<double>(P);
+      e.mean_mm += d[t * P + k].norm() * 1000.0 / static_cast<double>(T * P);
+    }
+    e.motion_per_bone_mm.push_back({a.bones[static_cast<size_t>(pairs[k].first)].name, sum / static_cast<double>(T)});
+    e.motion_mm += sum / static_cast<double>(T * P);
+  }
+  return e;
+}
+
 }  // namespace tt::pipeline
 
 #include "core/capture/capture.hpp"

@@ -35,6 +35,18 @@ geometry::Mesh colour_by_distance(const geometry::Mesh& gt, const std::vector<fl
 std::optional<double> joint_angle_error_deg(const body::Skeleton& a, const std::vector<Eigen::VectorXd>& pa,
                                             const body::Skeleton& b, const std::vector<Eigen::VectorXd>& pb);
 
+/// Joint localisation error between two skeletons matched by bone name: the far end (tip) of
+/// every bone both have, in the table frame, per frame. `mean_mm` is the mean distance (it
+/// includes a skeleton fitted with bones of other lengths); `motion_mm` first removes each bone's
+/// mean offset over the frames, so that it measures how well the motion is followed.
+struct JointPositionError {
+  double mean_mm = 0, motion_mm = 0;
+  std::vector<std::pair<std::string, double>> motion_per_bone_mm;  // bone order of `a`
+  std::vector<double> motion_per_frame_mm;
+};
+std::optional<JointPositionError> joint_position_error(const body::Skeleton& a, const std::vector<Eigen::VectorXd>& pa,
+                                                        const body::Skeleton& b, const std::vector<Eigen::VectorXd>& pb);
+
 }  // namespace tt::pipeline
 
 namespace tt::capture { struct Capture; }

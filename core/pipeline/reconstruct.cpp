@@ -355,10 +355,12 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   for (int k = 1; k <= S.iterations; ++k) {
     ctx.check_stop();
     const fs::path dir = project.iteration_dir(k);
-    const bool grown_pass = k == 1 && moved && S.first_track_grown && S.grow_px > 0;
+    // The first tracking is of the initial hull (of silhouettes grown by grow_px): against
+    // silhouettes grown as much (ProjectSettings::first_track_grown), or the exact ones.
+    const bool grown_pass = k == 1 && S.first_track_grown && S.grow_px > 0;
     const std::string stamp = hash_text(prev_stamp + "iter" + std::to_string(k) + S.optimizer + options.backend +
                                          std::to_string(S.refine_grow_px) + "/" + std::to_string(S.outlier_views) +
-                                         (grown_pass ? "/grown_track" : "") +
+                                         (grown_pass ? "/grown_track_only" : "") +
                                          (S.fit_cycles > 0 ? "/fit" : "") +
                                          (k == S.iterations && S.skinned_carve_px > 0 ? "/carve" + std::to_string(S.skinned_carve_px) : ""));
     json it_timing;
@@ -373,31 +375,33 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
       auto tt0 = Clock::now();
       JobContext sub = ctx;
       const double base = static_cast<double>(k - 1) / S.iterations;
-      const double track_lo = grown_pass ? 0.4 : 0.0;  // share of the iteration's progress before the (exact) tracking
       sub.on_progress = [&](const ProgressInfo& p) {
-        ctx.report(base + (track_lo + p.fraction * (0.8 - track_lo)) / S.iterations, "track",
-                   "iteration " + std::to_string(k) + ": " + p.message);
+        ctx.report(base + p.fraction * 0.8 / S.iterations, "track",
+                   "iteration " + std::to_string(k) + (grown_pass ? ", grown silhouettes: " : ": ") + p.message);
       };
+      track::TrackResult tr;
       if (grown_pass) {
-        // The initial model is the hull of grown silhouettes: it is first tracked against
-        // silhouettes grown as much (ProjectSettings::first_track_grown), then below against
-        // the exact ones from there.
-        const auto tg0 = Clock::now();
+        // The initial model is the hull of grown silhouettes, a few pixels fatter than the
+        // subject everywhere. Tracked against the exact silhouettes, its fat outline pulls the
+        // poses towards wherever it sticks out least, and the first refinement carves those
+        // poses in (with bound-constrained LM steps, the tracker follows that pull all the
+        // way: still 0.986, wobble 0.966 held-out, against 0.991 / 0.982 this way). So the
+        // first tracking is against silhouettes grown as much as the hull's only; the first
+        // refinement then carves with refine_grow_px, the next ones tighter.
         // E of the placed poses against the exact silhouettes (the report's energy.initial).
         initial_energy = track::TrackProblem(model, tin, topt.weights, topt.backend).energy(poses);
         track::TrackInput tg = tin;
         set_masks(tg, grown_initial());
-        JobContext gsub = ctx;
-        gsub.on_progress = [&](const ProgressInfo& p) {
-          ctx.report(base + p.fraction * 0.4 / S.iterations, "track", "iteration 1, grown silhouettes: " + p.message);
-        };
-        poses = track::track(model, tg, poses, topt, gsub).poses;
-        it_timing["track_grown"] = since(tg0);
+        tr = track::track(model, tg, poses, topt, sub);
+        // The report's energies are against the exact silhouettes, as everywhere else.
+        tr.final = track::TrackProblem(model, tin, topt.weights, topt.backend).energy(tr.poses, &tr.final_sil_per_frame);
+      } else {
+        tr = track::track(model, tin, poses, topt, sub);
       }
-      const track::TrackResult tr = track::track(model, tin, poses, topt, sub);
       poses = tr.poses;
       if (k == 1 && !initial_energy) initial_energy = tr.initial;
       it_timing["track"] = since(tt0);
+      it_timing["track_silhouettes"] = grown_pass ? "grown" : "exact";
       if (on_snapshot)
         on_snapshot({"track", k, std::make_shared<const body::SkinnedModel>(model),
                      std::make_shared<const std::vector<Eigen::VectorXd>>(poses)});
@@ -609,7 +613,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   if (static_cast<int>(sil_per_frame.size()) != T)  // no final tracking pass (0 iterations): evaluate it
     track::TrackProblem(model, tin, topt.weights, topt.backend).energy(poses, &sil_per_frame);
   energy["sil_per_frame"] = sil_per_frame;
-  energy["units"] = "sil: XOR pixels / image area summed over images (Eq. 4); kin: see track/track_problem.hpp; smooth: degrees^2";
+  energy["units"] = "sil: XOR pixels / image area summed over images (Eq. 4); kin: see track/track_problem.hpp; smooth: radians^2 (metres^2 for translations), Eq. 5";
   report["energy"] = energy;
 
   // ---- Texture and export ------------------------------------------------------------------

@@ -67,6 +67,12 @@ json evaluate_models(const capture::Capture& cap, const geometry::Mesh& sfs, con
         for (const auto& f : j["frames"]) gp.push_back(body::pose_from_json(gs, f.contains("pose") ? f["pose"] : f, ja.string()));
         const auto e = joint_angle_error_deg(refined.skeleton, poses, gs, gp);
         g["joint_angle_error_deg"] = e ? json(*e) : json(nullptr);
+        if (const auto jp = joint_position_error(refined.skeleton, poses, gs, gp)) {
+          json per_bone = json::object();
+          for (const auto& [name, mm] : jp->motion_per_bone_mm) per_bone[name] = mm;
+          g["joint_position_error_mm"] = {{"mean", jp->mean_mm}, {"motion", jp->motion_mm},
+                                          {"motion_per_bone", per_bone}, {"motion_per_frame", jp->motion_per_frame_mm}};
+        }
       }
     }
     out["ground_truth"] = g;

@@ -562,34 +562,70 @@ class FastSolver {
     for (const auto& d : diag) mean_diag += d.diagonal().sum();
     mean_diag /= static_cast<double>(T) * D;
     const double mu = 1e-6 * mean_diag + 1e-15;
-    std::vector<Eigen::Triplet<double>> trip;
-    auto add_block = [&](int bi, int bj, const MatX& m) {
-      for (int i = 0; i < D; ++i)
-        for (int j = 0; j < D; ++j)
-          if (m(i, j) != 0) trip.emplace_back(bi * D + i, bj * D + j, m(i, j));
-    };
-    for (int t = 0; t < T; ++t) {
-      MatX d = diag[t];
-      d.diagonal() += lambda * diag[t].diagonal() + VecX::Constant(D, mu);
-      add_block(t, t, d);
-      if (t > 0) {
-        // (t, t-1) and (t, 0) may be the same block when t == 1.
-        MatX off = sub[t];
-        if (t == 1) off += zero[t];
-        add_block(t, t - 1, off);
-        add_block(t - 1, t, off.transpose());
-        if (t > 1) {
-          add_block(t, 0, zero[t]);
-          add_block(0, t, zero[t].transpose());
+    // Joint limits (bound-constrained LM): a freedom that sits on one of its limits and that the
+    // step would push further out is held there, and the others are solved without it. Clamping
+    // the unconstrained step instead leaves the other freedoms moved as if it had moved too
+    // (a twist pinned at its limit drags the bends of the same joint along).
+    VecX lo(D), hi(D);
+    {
+      int k = 0;
+      for (const auto& b : p_.model().skeleton.bones)
+        for (const auto& d : b.dofs) {
+          lo[k] = d.lo;
+          hi[k] = d.hi;
+          ++k;
+        }
+    }
+    std::vector<char> held(static_cast<size_t>(T) * D, 0);
+    auto solve_held = [&]() {
+      std::vector<Eigen::Triplet<double>> trip;
+      auto free_at = [&](int bi, int i) { return !held[static_cast<size_t>(bi) * D + i]; };
+      auto add_block = [&](int bi, int bj, const MatX& m) {
+        for (int i = 0; i < D; ++i) {
+          if (!free_at(bi, i)) continue;
+          for (int j = 0; j < D; ++j)
+            if (m(i, j) != 0 && free_at(bj, j)) trip.emplace_back(bi * D + i, bj * D + j, m(i, j));
+        }
+      };
+      for (int t = 0; t < T; ++t) {
+        MatX d = diag[t];
+        d.diagonal() += lambda * diag[t].diagonal() + VecX::Constant(D, mu);
+        add_block(t, t, d);
+        for (int i = 0; i < D; ++i)
+          if (!free_at(t, i)) trip.emplace_back(t * D + i, t * D + i, 1.0);
+        if (t > 0) {
+          // (t, t-1) and (t, 0) may be the same block when t == 1.
+          MatX off = sub[t];
+          if (t == 1) off += zero[t];
+          add_block(t, t - 1, off);
+          add_block(t - 1, t, off.transpose());
+          if (t > 1) {
+            add_block(t, 0, zero[t]);
+            add_block(0, t, zero[t].transpose());
+          }
         }
       }
-    }
-    Eigen::SparseMatrix<double> H(T * D, T * D);
-    H.setFromTriplets(trip.begin(), trip.end());
-    VecX rhs(T * D);
-    for (int t = 0; t < T; ++t) rhs.segment(t * D, D) = -g[t];
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(H);
-    VecX delta = ldlt.info() == Eigen::Success ? VecX(ldlt.solve(rhs)) : VecX(VecX::Zero(T * D));
+      Eigen::SparseMatrix<double> H(T * D, T * D);
+      H.setFromTriplets(trip.begin(), trip.end());
+      VecX rhs(T * D);
+      for (int t = 0; t < T; ++t) rhs.segment(t * D, D) = -g[t];
+      for (size_t i = 0; i < held.size(); ++i)
+        if (held[i]) rhs[static_cast<Eigen::Index>(i)] = 0;
+      Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(H);
+      return ldlt.info() == Eigen::Success ? VecX(ldlt.solve(rhs)) : VecX(VecX::Zero(T * D));
+    };
+    VecX delta = solve_held();
+    bool more = false;
+    for (int t = 0; t < T; ++t)
+      for (int i = 0; i < D; ++i) {
+        const double x = poses[t][i], dx = delta[t * D + i];
+        const double eps = 1e-9;  // degrees or metres: the clamp puts a freedom exactly on its limit
+        if ((std::isfinite(lo[i]) && x <= lo[i] + eps && dx < 0) || (std::isfinite(hi[i]) && x >= hi[i] - eps && dx > 0)) {
+          held[static_cast<size_t>(t) * D + i] = 1;
+          more = true;
+        }
+      }
+    if (more) delta = solve_held();
     std::vector<VecX> out(T);
     for (int t = 0; t < T; ++t) out[t] = p_.clamp(poses[t] + delta.segment(t * D, D));
     return out;

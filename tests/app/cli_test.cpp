@@ -178,8 +178,8 @@ TEST(Cli, InitialHullWindowFollowsTheSubjectsMotion) {
   EXPECT_FALSE(s["initial_hull"]["subject_moved"].get<bool>());
   EXPECT_EQ(s["initial_hull"]["frames"].size(), 8u);
   EXPECT_GE(s["initial_hull"]["tried"][0]["coverage"].get<double>(), 0.985);
-  // A still subject's first tracking is against the exact silhouettes only.
-  EXPECT_FALSE(s["timing_s"]["iterations"][0].contains("track_grown")) << s["timing_s"].dump();
+  // The first tracking (of the hull of grown silhouettes) is against silhouettes grown as much.
+  EXPECT_EQ(s["timing_s"]["iterations"][0]["track_silhouettes"], "grown") << s["timing_s"].dump();
 
   // The paper's choice can be forced; the coverage of every frame still tells that the subject
   // moved (12 frames over a whole turn: the wobble's arms leave the rigid hull).
@@ -196,14 +196,13 @@ TEST(Cli, InitialHullWindowFollowsTheSubjectsMotion) {
   EXPECT_TRUE(a["energy"]["sil_per_frame"].is_array());
   EXPECT_EQ(a["energy"]["sil_per_frame"].size(), 12u);
   EXPECT_TRUE(a["energy"]["final"].is_object());
-  // The moving subject's first tracking ran a pass against grown silhouettes first (part of
-  // the iteration's tracking time); energy.initial is still that of the placed pose against
-  // the exact silhouettes, which the tracking lowered.
+  // The first tracking was against grown silhouettes; the report's energies are against the
+  // exact ones: energy.initial that of the placed pose (here, every frame's hull of a moving
+  // subject, no step lowered the energy against the grown silhouettes and the poses stayed).
   const auto& it1 = a["timing_s"]["iterations"][0];
-  ASSERT_TRUE(it1.contains("track_grown")) << it1.dump();
-  EXPECT_GT(it1["track_grown"].get<double>(), 0.0);
-  EXPECT_LT(it1["track_grown"].get<double>(), it1["track"].get<double>());
-  EXPECT_LT(a["energy"]["per_iteration"][0]["total"].get<double>(), a["energy"]["initial"]["total"].get<double>());
+  EXPECT_EQ(it1["track_silhouettes"], "grown") << it1.dump();
+  EXPECT_GT(it1["track"].get<double>(), 0.0);
+  EXPECT_LE(a["energy"]["per_iteration"][0]["total"].get<double>(), a["energy"]["initial"]["total"].get<double>());
   // --first-track-exact (the paper's) reruns the iterations without it.
   r = run("reconstruct " + moving.string() + " --out " + (d.path() / "p_all").string() +
           " --iterations 1 --voxel-mm 12 --no-texture --init-span-deg 360 --first-track-exact --json --quiet");
@@ -212,7 +211,7 @@ TEST(Cli, InitialHullWindowFollowsTheSubjectsMotion) {
   const auto reused = x["reused_steps"].get<std::vector<std::string>>();
   EXPECT_NE(std::find(reused.begin(), reused.end(), "skin"), reused.end()) << x["reused_steps"].dump();
   EXPECT_EQ(std::find(reused.begin(), reused.end(), "iter_1"), reused.end()) << x["reused_steps"].dump();
-  EXPECT_FALSE(x["timing_s"]["iterations"][0].contains("track_grown")) << x["timing_s"].dump();
+  EXPECT_EQ(x["timing_s"]["iterations"][0]["track_silhouettes"], "exact") << x["timing_s"].dump();
   EXPECT_EQ(x["energy"]["initial"], a["energy"]["initial"]);
   std::printf("initial hull: still subject coverage %.4f (every frame); wobble (12 frames) forced to every frame: %s\n",
               s["initial_hull"]["tried"][0]["coverage"].get<double>(), a["initial_hull"].dump().c_str());
