@@ -48,12 +48,12 @@ struct ProjectSettings {
   /// carves with silhouettes grown by this much at the first iteration, shrinking linearly to
   /// none at the last.
   double refine_grow_px = 3;
-  /// Where the subject moved, the first tracking (the initial model: the hull of silhouettes
-  /// grown by grow_px) runs first against the silhouettes grown by as much, then against the
-  /// exact ones. Tracked against the exact silhouettes from the start, the fat model pulls the
-  /// poses away from the truth where it sticks out (with the true skeleton and pose placed,
-  /// 7.9 degrees off on average after the first tracking on wobble, 2.5 with the grown pass),
-  /// and later iterations do not recover. false = the exact silhouettes only (the paper's).
+  /// The first tracking (the initial model: the hull of silhouettes grown by grow_px) runs
+  /// against the silhouettes grown by as much only. Tracked against the exact silhouettes, the
+  /// fat model pulls the poses away from the truth where it sticks out (with the true skeleton
+  /// and pose placed, 7.9 degrees off on average after the first tracking on wobble, 2.5 with
+  /// a grown pass), and later iterations do not recover. false = the exact silhouettes only
+  /// (the paper's).
   bool first_track_grown = true;
   /// Refinement: a point stays in a bone's hull when at most this many of the bone's views
   /// (frames x cameras) see it outside their silhouette, so a frame whose tracked pose is a
