@@ -48,6 +48,22 @@ Eigen::VectorXd Skeleton::clamp(const Eigen::VectorXd& theta) const {
   return out;
 }
 
+Eigen::VectorXd Skeleton::lower_limits() const {
+  Eigen::VectorXd lo(dof_count());
+  int k = 0;
+  for (const auto& b : bones)
+    for (const auto& d : b.dofs) lo[k++] = d.lo;
+  return lo;
+}
+
+Eigen::VectorXd Skeleton::upper_limits() const {
+  Eigen::VectorXd hi(dof_count());
+  int k = 0;
+  for (const auto& b : bones)
+    for (const auto& d : b.dofs) hi[k++] = d.hi;
+  return hi;
+}
+
 std::vector<std::string> Skeleton::dof_names() const {
   std::vector<std::string> n;
   for (const auto& b : bones)

@@ -44,6 +44,9 @@ struct Skeleton {
   Eigen::VectorXd zero_pose() const { return Eigen::VectorXd::Zero(dof_count()); }
   /// Clamps θ to the limits of every freedom.
   Eigen::VectorXd clamp(const Eigen::VectorXd& theta) const;
+  /// The limits of every freedom in θ order (±infinity where unlimited).
+  Eigen::VectorXd lower_limits() const;
+  Eigen::VectorXd upper_limits() const;
   /// Names of the freedoms: "humerus_l.rx", ...
   std::vector<std::string> dof_names() const;
   /// Throws tt::InputError when parents do not precede children or sizes are inconsistent.

@@ -702,15 +702,12 @@ FitResult fit_skeleton_to_targets(const Skeleton& base, const std::vector<JointT
       if (base.bones[0].dofs[k].type == DofType::kTranslation) x[k] += (tc - c1)[base.bones[0].dofs[k].axis];
   }
   Eigen::VectorXd lo(nx), hi(nx), step(nx);
+  lo.head(base.dof_count()) = base.lower_limits();
+  hi.head(base.dof_count()) = base.upper_limits();
   {
     int k = 0;
     for (const auto& b : base.bones)
-      for (const auto& d : b.dofs) {
-        lo[k] = d.lo;
-        hi[k] = d.hi;
-        step[k] = d.type == DofType::kRotation ? 0.05 : 1e-4;
-        ++k;
-      }
+      for (const auto& d : b.dofs) step[k++] = d.type == DofType::kRotation ? 0.05 : 1e-4;
     for (int g = 0; g < (o.fit_scales ? ng : 0); ++g) {
       lo[nd + g] = std::log(o.scale_lo);
       hi[nd + g] = std::log(o.scale_hi);

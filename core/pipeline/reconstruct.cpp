@@ -388,13 +388,14 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
         // way: still 0.986, wobble 0.966 held-out, against 0.991 / 0.982 this way). So the
         // first tracking is against silhouettes grown as much as the hull's only; the first
         // refinement then carves with refine_grow_px, the next ones tighter.
-        // E of the placed poses against the exact silhouettes (the report's energy.initial).
-        initial_energy = track::TrackProblem(model, tin, topt.weights, topt.backend).energy(poses);
+        // The report's energies are against the exact silhouettes, as everywhere else: the
+        // placed poses' (energy.initial) and the tracked ones'.
+        const track::TrackProblem exact(model, tin, topt.weights, topt.backend);
+        initial_energy = exact.energy(poses);
         track::TrackInput tg = tin;
         set_masks(tg, grown_initial());
         tr = track::track(model, tg, poses, topt, sub);
-        // The report's energies are against the exact silhouettes, as everywhere else.
-        tr.final = track::TrackProblem(model, tin, topt.weights, topt.backend).energy(tr.poses, &tr.final_sil_per_frame);
+        tr.final = exact.energy(tr.poses, &tr.final_sil_per_frame);
       } else {
         tr = track::track(model, tin, poses, topt, sub);
       }

@@ -154,7 +154,8 @@ std::vector<MeshEdge> mesh_edges(const std::vector<geometry::Tri>& tris) {
 
 class FastSolver {
  public:
-  FastSolver(const TrackProblem& p, const FastOptions& o, const JobContext& ctx) : p_(p), o_(o), ctx_(ctx) {
+  FastSolver(const TrackProblem& p, const FastOptions& o, const JobContext& ctx)
+      : p_(p), o_(o), ctx_(ctx), lo_(p.model().skeleton.lower_limits()), hi_(p.model().skeleton.upper_limits()) {
     edges_ = mesh_edges(p.model().rest.triangles);
     for (const auto& M : body::forward_kinematics(p.model().skeleton, p.model().skeleton.zero_pose()))
       rest_inverse_.push_back(M.inverse());
@@ -186,51 +187,51 @@ class FastSolver {
     std::vector<std::vector<std::vector<float>>> grads(T, std::vector<std::vector<float>>(K));
     // Per frame: the posed mesh and its normals once, then every view.
     tt::parallel_for(0, static_cast<size_t>(T), [&](size_t ti) {
-     const int t = static_cast<int>(ti);
-     const auto posed = p_.posed_vertices(poses[t]);
-     const auto normals = geometry::vertex_normals(posed, tris);
-     for (int k = 0; k < K; ++k) {
-      const capture::Camera& cam = in.camera(k);
-      const Eigen::Matrix4d cft = in.camera_from_table(k, t);
-      const capture::Projector proj(cam, cft);
-      // Visibility from a half-resolution z-buffer; a sample is near an occlusion edge when the
-      // z-buffer at +-photo_edge_px (full-resolution pixels) around it is empty or jumps by
-      // more than 5 cm (a slanted surface changes by less over a few pixels).
-      const capture::Projector half(scaled_camera(cam, 2), cft);
-      const cv::Mat depth = texture::render_depth(posed, tris, half);
-      const int e = std::max(1, static_cast<int>(std::lround(0.5 * o_.photo_edge_px)));
-      auto depth_at = [&](int x, int y) { return x < 0 || y < 0 || x >= depth.cols || y >= depth.rows ? 0.f : depth.at<float>(y, x); };
-      const Eigen::Matrix3d R = cft.topLeftCorner<3, 3>();
-      const Eigen::Vector3d C = -R.transpose() * cft.topRightCorner<3, 1>();  // camera centre, table frame
-      const cv::Mat& img = in.photo[t][k];
-      for (size_t v = 0; v < posed.size(); ++v) {
-        const Eigen::Vector3d X = posed[v].cast<double>();
-        Eigen::Vector2d uv;
-        if (!proj.project(X, uv)) continue;
-        const int x = static_cast<int>(std::lround(uv.x())), y = static_cast<int>(std::lround(uv.y()));
-        if (x < 2 || y < 2 || x >= cam.width - 2 || y >= cam.height - 2) continue;
-        const Eigen::Vector3d view = (C - X).normalized();
-        if (normals[v].cast<double>().dot(view) < o_.photo_min_cos) continue;
-        Eigen::Vector2d uh;
-        half.project(X, uh);
-        const int hx = static_cast<int>(std::lround(uh.x())), hy = static_cast<int>(std::lround(uh.y()));
-        const double z = proj.depth(X);
-        const float zb = depth_at(hx, hy);
-        if (zb <= 0 || std::abs(zb - z) > 0.015) continue;
-        bool near_edge = false;
-        for (int dy = -e; dy <= e && !near_edge; dy += e)
-          for (int dx = -e; dx <= e && !near_edge; dx += e) {
-            const float zn = depth_at(hx + dx, hy + dy);
-            near_edge = zn <= 0 || std::abs(zn - z) > 0.05;
-          }
-        if (near_edge) continue;
-        Eigen::Vector2d g;
-        sample(img, uv, g);
-        if (g.norm() < o_.photo_min_gradient) continue;
-        photo_verts_[t][k].push_back(static_cast<int>(v));
-        grads[t][k].push_back(static_cast<float>(g.norm()));
+      const int t = static_cast<int>(ti);
+      const auto posed = p_.posed_vertices(poses[t]);
+      const auto normals = geometry::vertex_normals(posed, tris);
+      for (int k = 0; k < K; ++k) {
+        const capture::Camera& cam = in.camera(k);
+        const Eigen::Matrix4d cft = in.camera_from_table(k, t);
+        const capture::Projector proj(cam, cft);
+        // Visibility from a half-resolution z-buffer; a sample is near an occlusion edge when the
+        // z-buffer at +-photo_edge_px (full-resolution pixels) around it is empty or jumps by
+        // more than 5 cm (a slanted surface changes by less over a few pixels).
+        const capture::Projector half(scaled_camera(cam, 2), cft);
+        const cv::Mat depth = texture::render_depth(posed, tris, half);
+        const int e = std::max(1, static_cast<int>(std::lround(0.5 * o_.photo_edge_px)));
+        auto depth_at = [&](int x, int y) { return x < 0 || y < 0 || x >= depth.cols || y >= depth.rows ? 0.f : depth.at<float>(y, x); };
+        const Eigen::Matrix3d R = cft.topLeftCorner<3, 3>();
+        const Eigen::Vector3d C = -R.transpose() * cft.topRightCorner<3, 1>();  // camera centre, table frame
+        const cv::Mat& img = in.photo[t][k];
+        for (size_t v = 0; v < posed.size(); ++v) {
+          const Eigen::Vector3d X = posed[v].cast<double>();
+          Eigen::Vector2d uv;
+          if (!proj.project(X, uv)) continue;
+          const int x = static_cast<int>(std::lround(uv.x())), y = static_cast<int>(std::lround(uv.y()));
+          if (x < 2 || y < 2 || x >= cam.width - 2 || y >= cam.height - 2) continue;
+          const Eigen::Vector3d view = (C - X).normalized();
+          if (normals[v].cast<double>().dot(view) < o_.photo_min_cos) continue;
+          Eigen::Vector2d uh;
+          half.project(X, uh);
+          const int hx = static_cast<int>(std::lround(uh.x())), hy = static_cast<int>(std::lround(uh.y()));
+          const double z = proj.depth(X);
+          const float zb = depth_at(hx, hy);
+          if (zb <= 0 || std::abs(zb - z) > 0.015) continue;
+          bool near_edge = false;
+          for (int dy = -e; dy <= e && !near_edge; dy += e)
+            for (int dx = -e; dx <= e && !near_edge; dx += e) {
+              const float zn = depth_at(hx + dx, hy + dy);
+              near_edge = zn <= 0 || std::abs(zn - z) > 0.05;
+            }
+          if (near_edge) continue;
+          Eigen::Vector2d g;
+          sample(img, uv, g);
+          if (g.norm() < o_.photo_min_gradient) continue;
+          photo_verts_[t][k].push_back(static_cast<int>(v));
+          grads[t][k].push_back(static_cast<float>(g.norm()));
+        }
       }
-     }
     });
     std::vector<float> all;
     for (const auto& f : grads)
@@ -566,16 +567,7 @@ class FastSolver {
     // step would push further out is held there, and the others are solved without it. Clamping
     // the unconstrained step instead leaves the other freedoms moved as if it had moved too
     // (a twist pinned at its limit drags the bends of the same joint along).
-    VecX lo(D), hi(D);
-    {
-      int k = 0;
-      for (const auto& b : p_.model().skeleton.bones)
-        for (const auto& d : b.dofs) {
-          lo[k] = d.lo;
-          hi[k] = d.hi;
-          ++k;
-        }
-    }
+    const VecX &lo = lo_, &hi = hi_;
     std::vector<char> held(static_cast<size_t>(T) * D, 0);
     auto solve_held = [&]() {
       std::vector<Eigen::Triplet<double>> trip;
@@ -634,6 +626,7 @@ class FastSolver {
   const TrackProblem& p_;
   FastOptions o_;
   const JobContext& ctx_;
+  const VecX lo_, hi_;  // joint limits of every freedom (solve holds those a step pushes out)
   std::vector<MeshEdge> edges_;
   std::vector<Eigen::Matrix4d> rest_inverse_;
   std::vector<std::vector<LevelImage>> level_;
