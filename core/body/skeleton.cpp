@@ -48,21 +48,18 @@ Eigen::VectorXd Skeleton::clamp(const Eigen::VectorXd& theta) const {
   return out;
 }
 
-Eigen::VectorXd Skeleton::lower_limits() const {
-  Eigen::VectorXd lo(dof_count());
+namespace {
+Eigen::VectorXd limit_vector(const Skeleton& s, double Dof::*limit) {
+  Eigen::VectorXd v(s.dof_count());
   int k = 0;
-  for (const auto& b : bones)
-    for (const auto& d : b.dofs) lo[k++] = d.lo;
-  return lo;
+  for (const auto& b : s.bones)
+    for (const auto& d : b.dofs) v[k++] = d.*limit;
+  return v;
 }
+}  // namespace
 
-Eigen::VectorXd Skeleton::upper_limits() const {
-  Eigen::VectorXd hi(dof_count());
-  int k = 0;
-  for (const auto& b : bones)
-    for (const auto& d : b.dofs) hi[k++] = d.hi;
-  return hi;
-}
+Eigen::VectorXd Skeleton::lower_limits() const { return limit_vector(*this, &Dof::lo); }
+Eigen::VectorXd Skeleton::upper_limits() const { return limit_vector(*this, &Dof::hi); }
 
 std::vector<std::string> Skeleton::dof_names() const {
   std::vector<std::string> n;
