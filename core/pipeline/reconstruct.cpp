@@ -482,7 +482,8 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   if (S.iterations > 0) {
     ctx.check_stop();
     const auto tt0 = Clock::now();
-    const std::string stamp = hash_text(prev_stamp + "final_track" + std::to_string(S.fit_cycles) + "/outline_corrected" +
+    const std::string stamp = hash_text(prev_stamp + "final_track" + std::to_string(S.fit_cycles) + "/outline_corrected/smooth16" +
+                                        (S.fit_weights ? "/weights" : "") +
                                         (S.photo_weight > 0 && S.optimizer == "fast" ? "/photo_lcn" + std::to_string(S.photo_weight) : ""));
     const fs::path fin = project.path("final");
     if (stamps.fresh("final_track", stamp, {fin / "poses.json", fin / "energy.json", fin / "rest.ply", fin / "weights.json"})) {
@@ -531,6 +532,16 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
         return track::track(model, tin, init, fopt, sub);
       };
       track::TrackResult tr;
+      // The final fits: a smoother move than the iterations' fits (smooth 16 against 2: the
+      // outline readings of one view are carried further over the surface; plaid held-out
+      // +0.0008, wobble +0.0009, still +0.0007 on their own), and the skinning weights fitted
+      // with the shape (fit_weights: plaid +0.0033 more, 31.3k -> 24.3k XOR pixels over the
+      // reconstruct views). The iterations' fits keep bone heat's weights: every refinement
+      // skins its new hull afresh, and weights fitted there only steered the next tracking
+      // (measured: no gain).
+      refine::SilhouetteFitOptions final_fit;
+      final_fit.smooth = 16;
+      final_fit.fit_weights = S.fit_weights;
       const int passes = std::max(S.fit_cycles, 1);
       for (int c = 1; c <= passes; ++c) {
         const bool last = c == passes;
@@ -538,7 +549,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
           ctx.check_stop();
           const auto tf0 = Clock::now();
           ctx.report(0.9, "refine", "silhouette fit " + std::to_string(c) + "/" + std::to_string(S.fit_cycles));
-          const refine::SilhouetteFitResult fr = refine::fit_to_silhouettes(model, poses, cap, sils, {}, ctx);
+          const refine::SilhouetteFitResult fr = refine::fit_to_silhouettes(model, poses, cap, sils, final_fit, ctx);
           model = fr.model;
           fit_cycles.push_back(fit_json(fr, since(tf0)));
         }

@@ -1,8 +1,11 @@
 #include "core/refine/silhouette_fit.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
+
+#include <Eigen/Dense>
 
 #include "core/track/raster.hpp"
 #include "core/track/silhouette_renderer.hpp"
@@ -12,11 +15,25 @@ namespace tt::refine {
 
 namespace {
 
-/// What one pass over every view measured for the current rest vertices.
+constexpr int kUnknowns = 1 + body::kMaxInfluences;  // move along the normal, weight changes
+using VecU = Eigen::Matrix<double, kUnknowns, 1>;
+using MatU = Eigen::Matrix<double, kUnknowns, kUnknowns>;
+
+/// One outline reading of a vertex: the wanted move along its posed normal (m) and how the
+/// unknowns move it there (1 for the normal move, n . (H_b r - p) per influence b).
+struct Reading {
+  int vertex;
+  float e;
+  std::array<float, kUnknowns> phi;
+};
+
+/// What one pass over every view measured for the current rest vertices and weights: per vertex
+/// the normal equations of its readings (A x = b, x = unknowns above) and their count.
 struct Measurement {
   long long xor_pixels = 0;
-  std::vector<double> sum;  // per vertex: summed wanted move along the normal (m)
-  std::vector<int> count;   // per vertex: views where it is on the outline
+  std::vector<MatU> A;
+  std::vector<VecU> b;
+  std::vector<int> count;  // views where the vertex is on the outline
 };
 
 /// True when the 3x3 pixels around (x, y) of a 0/255 mask hold both values (on the outline).
@@ -85,13 +102,12 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
   // out of the rendered silhouette) read the observed signed distance at their sub-pixel
   // position, less (outline_correction) the rendered model's own signed distance there: positive
   // = the model's outline reaches beyond the silhouette there, so move in.
-  auto measure = [&](const std::vector<geometry::Vec3f>& rest) {
+  auto measure = [&](const std::vector<geometry::Vec3f>& rest, const body::SkinWeights& weights) {
     std::vector<long long> xors(F, 0);
-    std::vector<std::vector<float>> sums(F, std::vector<float>(V, 0.f));
-    std::vector<std::vector<int>> counts(F, std::vector<int>(V, 0));
+    std::vector<std::vector<Reading>> readings(F);
     tt::parallel_for(0, F, [&](size_t fi) {
       const int t = sils.frames[fi];
-      const std::vector<geometry::Vec3f> posed = body::skin_vertices(rest, model.weights, H[fi]);
+      const std::vector<geometry::Vec3f> posed = body::skin_vertices(rest, weights, H[fi]);
       const std::vector<geometry::Vec3f> normals = geometry::vertex_normals(posed, model.rest.triangles);
       track::MaskBuffer buf;
       track::ProjectedMesh proj;
@@ -126,19 +142,35 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
           double e = sil.sample(uv.x(), uv.y());
           if (opt.outline_correction) e -= outline_distance(buf.mask, uv.x(), uv.y(), 3);
           e = std::clamp(e, -opt.clamp_px, opt.clamp_px);
-          sums[fi][k] += static_cast<float>(-e / px_per_m);
-          ++counts[fi][k];
+          Reading rd{static_cast<int>(k), static_cast<float>(-e / px_per_m), {}};
+          rd.phi.fill(0.f);
+          rd.phi[0] = 1.f;
+          if (opt.fit_weights) {
+            // Shifting weight Δw_i onto influence i (Σ Δw = 0) moves the vertex by
+            // Σ_i Δw_i (H_bi r - p).
+            const Eigen::Vector4d r(rest[k].x(), rest[k].y(), rest[k].z(), 1.0);
+            for (int i = 0; i < body::kMaxInfluences; ++i) {
+              const int bone = weights.bone[k][i];
+              if (bone < 0) continue;
+              rd.phi[1 + i] = static_cast<float>(n.dot((H[fi][static_cast<size_t>(bone)] * r).head<3>() - X));
+            }
+          }
+          readings[fi].push_back(rd);
         }
       }
     });
     Measurement m;
     for (long long x : xors) m.xor_pixels += x;
-    m.sum.assign(V, 0.0);
+    m.A.assign(V, MatU::Zero());
+    m.b.assign(V, VecU::Zero());
     m.count.assign(V, 0);
-    for (size_t fi = 0; fi < F; ++fi)
-      for (size_t k = 0; k < V; ++k) {
-        m.sum[k] += sums[fi][k];
-        m.count[k] += counts[fi][k];
+    for (const auto& list : readings)
+      for (const Reading& rd : list) {
+        const VecU phi = Eigen::Map<const Eigen::Matrix<float, kUnknowns, 1>>(rd.phi.data()).cast<double>();
+        const size_t k = static_cast<size_t>(rd.vertex);
+        m.A[k] += phi * phi.transpose();
+        m.b[k] += phi * static_cast<double>(rd.e);
+        ++m.count[k];
       }
     return m;
   };
@@ -158,47 +190,90 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
   SilhouetteFitResult out;
   out.model = model;
   std::vector<geometry::Vec3f> rest = model.rest.vertices;
+  body::SkinWeights weights = model.weights;
   std::vector<double> total(V, 0.0);  // move so far along the start normal
   const std::vector<geometry::Vec3f> normals0 = geometry::vertex_normals(model.rest);
-  Measurement cur = measure(rest);
+  Measurement cur = measure(rest, weights);
   out.xor_per_round.push_back(cur.xor_pixels);
   double step_scale = 1.0;
+  const int U = opt.fit_weights ? kUnknowns : 1;
   for (int r = 0; r < opt.rounds; ++r) {
     ctx.check_stop();
     ctx.report(static_cast<double>(r) / opt.rounds, "refine", "silhouette fit round " + std::to_string(r + 1));
-    // Data term: the mean wanted move of each vertex over its outline views, weighted by their
-    // number; the smoothness term carries it to its neighbours (weighted Jacobi iterations).
-    std::vector<double> target(V, 0.0), d(V, 0.0), next(V, 0.0);
-    for (size_t k = 0; k < V; ++k)
-      if (cur.count[k] > 0) d[k] = target[k] = cur.sum[k] / cur.count[k];
+    // Data term: each vertex's readings in least squares (without weights: the mean wanted move
+    // over its outline views, weighted by their number); the smoothness term carries the
+    // solution to its neighbours (weighted Jacobi iterations; a weight change is carried to a
+    // neighbour's influence of the same bone).
+    std::vector<MatU> inv(V);
+    tt::parallel_for(0, V, [&](size_t k) {
+      MatU M = cur.A[k];
+      const double deg = static_cast<double>(nbr[k].size());
+      M(0, 0) += opt.smooth * deg + 1e-12;
+      for (int i = 1; i < kUnknowns; ++i) {
+        M(i, i) += opt.weight_smooth * deg + opt.weight_reg;
+        if (i >= U || weights.bone[k][i - 1] < 0) {  // not an unknown: held at 0
+          M.row(i).setZero();
+          M.col(i).setZero();
+          M(i, i) = 1;
+        }
+      }
+      inv[k] = M.inverse();
+    });
+    std::vector<VecU> d(V, VecU::Zero()), next(V, VecU::Zero());
     for (int it = 0; it < opt.smooth_iterations; ++it) {
       tt::parallel_for(0, V, [&](size_t k) {
-        double s = 0;
-        for (int j : nbr[k]) s += d[static_cast<size_t>(j)];
-        const double w = cur.count[k];
-        next[k] = (w * target[k] + opt.smooth * s) / (w + opt.smooth * static_cast<double>(nbr[k].size()) + 1e-12);
+        VecU s = cur.b[k];
+        for (int j : nbr[k]) {
+          const VecU& dj = d[static_cast<size_t>(j)];
+          s[0] += opt.smooth * dj[0];
+          for (int i = 1; i < U; ++i) {
+            const int bone = weights.bone[k][i - 1];
+            if (bone < 0) continue;
+            for (int q = 0; q < body::kMaxInfluences; ++q)
+              if (weights.bone[static_cast<size_t>(j)][q] == bone) s[i] += opt.weight_smooth * dj[1 + q];
+          }
+        }
+        for (int i = 1; i < kUnknowns; ++i)
+          if (i >= U || weights.bone[k][i - 1] < 0) s[i] = 0;
+        next[k] = inv[k] * s;
       });
       d.swap(next);
     }
     std::vector<geometry::Vec3f> trial = rest;
     std::vector<double> trial_total = total;
+    body::SkinWeights trial_weights = weights;
     for (size_t k = 0; k < V; ++k) {
-      const double step = std::clamp(d[k] * step_scale, -opt.max_step_m, opt.max_step_m);
+      const double step = std::clamp(d[k][0] * step_scale, -opt.max_step_m, opt.max_step_m);
       trial_total[k] = std::clamp(total[k] + step, -opt.max_total_m, opt.max_total_m);
       trial[k] = model.rest.vertices[k] + static_cast<float>(trial_total[k]) * normals0[k];
+      if (U == 1) continue;
+      auto& w = trial_weights.weight[k];
+      float sum = 0;
+      for (int i = 0; i < body::kMaxInfluences; ++i) {
+        if (trial_weights.bone[k][i] < 0) continue;
+        w[i] = std::max(0.f, w[i] + static_cast<float>(std::clamp(d[k][1 + i] * step_scale, -opt.max_weight_step, opt.max_weight_step)));
+        sum += w[i];
+      }
+      if (sum <= 0) {
+        trial_weights.weight[k] = weights.weight[k];
+        continue;
+      }
+      for (float& x : w) x /= sum;
     }
-    Measurement m = measure(trial);
+    Measurement m = measure(trial, trial_weights);
     if (m.xor_pixels >= cur.xor_pixels) {  // no better: a smaller step next round
       step_scale *= 0.5;
       continue;
     }
     rest.swap(trial);
     total.swap(trial_total);
+    weights = std::move(trial_weights);
     cur = std::move(m);
     out.xor_per_round.push_back(cur.xor_pixels);
     ++out.rounds_kept;
   }
   out.model.rest.vertices = rest;
+  out.model.weights = weights;
   double s = 0;
   for (double x : total) s += std::abs(x);
   out.mean_move_m = V ? s / static_cast<double>(V) : 0.0;

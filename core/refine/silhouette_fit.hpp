@@ -7,7 +7,8 @@
 // silhouette's signed distance field, sub-pixel), turned into metres by their depth; each
 // vertex takes the mean over the views where it is on the outline, a smoothness term spreads it
 // over the surface (and to the vertices no view saw on an outline), and a round is kept only
-// when the summed XOR of Eq. 4 falls. Topology, skinning weights and UVs are unchanged.
+// when the summed XOR of Eq. 4 falls. Topology and UVs are unchanged; the skinning weights too
+// unless SilhouetteFitOptions::fit_weights.
 #include <vector>
 
 #include <Eigen/Core>
@@ -33,6 +34,16 @@ struct SilhouetteFitOptions {
   /// model about a third of a pixel larger than the silhouettes. On, the wanted offset is the
   /// observed signed distance less the rendered model's own signed distance at the same point.
   bool outline_correction = true;
+  /// Skinning weights fitted too: each outline reading also says how the vertex would move if
+  /// its weights shifted between its bones (n . (H_b r - p) per influence b, large where the
+  /// bones have turned against each other), so every vertex solves its move along the normal
+  /// and its weight changes together (least squares over its readings, the same smoothness for
+  /// both, weight_reg per unit of weight squared against changing them), then clamps its
+  /// weights to >= 0 and normalises them. Off: the rest shape only.
+  bool fit_weights = false;
+  double weight_reg = 2e-5;       // m^2 per unit of weight change squared
+  double max_weight_step = 0.2;   // largest change of one weight in one round
+  double weight_smooth = 2e-3;    // smoothness of the weight changes per edge, m^2 per unit squared
 };
 
 struct SilhouetteFitResult {
