@@ -15,7 +15,7 @@ struct Args {
   double init_span_deg = kDefaults.init_span_deg, refine_grow_px = kDefaults.refine_grow_px,
          skinned_carve_px = kDefaults.skinned_carve_px, photo_weight = kDefaults.photo_weight;
   double voxel_mm = kDefaults.voxel_mm;
-  bool first_track_exact = false, no_fit_weights = false, no_texture = false, no_reuse = false, json = false, quiet = false;
+  bool first_track_exact = false, no_fit_weights = false, no_fit_joints = false, no_texture = false, no_reuse = false, json = false, quiet = false;
 };
 
 tt::app::Registrar reg(
@@ -36,6 +36,7 @@ tt::app::Registrar reg(
       sub.add_option("--outlier-views", a->outlier_views, "Refinement: views of a bone a point may fall outside of and still be kept (0: the exact hull)")->check(CLI::Range(0, 15))->capture_default_str();
       sub.add_option("--fit-cycles", a->fit_cycles, "Silhouette fit of the rest shape after each refinement, then this many cycles of (fit, tracking pass) at the end (0: neither, the paper's method)")->check(CLI::Range(0, 20))->capture_default_str();
       sub.add_flag("--no-fit-weights", a->no_fit_weights, "Final silhouette fits: the rest shape only, keeping the bone-heat skinning weights (default: the weights are fitted to the silhouettes too)");
+      sub.add_flag("--no-fit-joints", a->no_fit_joints, "Final silhouette fits: keep the fitted skeleton's joints where the skeleton fit put them (default: they move to fit the silhouettes too)");
       sub.add_option("--skinned-carve-px", a->skinned_carve_px, "Last refinement: carve the points that, posed by the skinned model at the tracked poses, fall more than this many pixels outside a silhouette (0: off, the paper's union of bone hulls)")->check(CLI::Range(0.0, 50.0))->capture_default_str();
       sub.add_option("--photo-weight", a->photo_weight, "Final step: weight of the appearance term (the same surface point shows the same texture in consecutive frames of a camera; 0: silhouettes only, the paper's cue)")->check(CLI::Range(0.0, 1000.0))->capture_default_str();
       sub.add_option("--model-triangles", a->model_triangles, "Hull meshes are simplified to this many triangles before skinning (0: keep all)")->check(CLI::Range(0, 10000000))->capture_default_str();
@@ -59,6 +60,7 @@ tt::app::Registrar reg(
         s.outlier_views = a->outlier_views;
         s.fit_cycles = a->fit_cycles;
         s.fit_weights = !a->no_fit_weights;
+        s.fit_joints = !a->no_fit_joints;
         s.skinned_carve_px = a->skinned_carve_px;
         s.photo_weight = a->photo_weight;
         const auto dir = a->out.empty() ? tt::pipeline::default_project_dir(a->capture) : std::filesystem::path(a->out);

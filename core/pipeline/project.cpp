@@ -22,7 +22,7 @@ fs::path Project::iteration_dir(int k) const {
 namespace {
 json settings_json(const ProjectSettings& s) {
   return {{"iterations", s.iterations}, {"optimizer", s.optimizer}, {"voxel_mm", s.voxel_mm},
-          {"grow_px", s.grow_px}, {"texture_size", s.texture_size}, {"model_triangles", s.model_triangles}, {"init_span_deg", s.init_span_deg}, {"init_coverage", s.init_coverage}, {"refine_grow_px", s.refine_grow_px}, {"first_track_grown", s.first_track_grown}, {"outlier_views", s.outlier_views}, {"fit_cycles", s.fit_cycles}, {"fit_weights", s.fit_weights}, {"skinned_carve_px", s.skinned_carve_px}, {"photo_weight", s.photo_weight}};
+          {"grow_px", s.grow_px}, {"texture_size", s.texture_size}, {"model_triangles", s.model_triangles}, {"init_span_deg", s.init_span_deg}, {"init_coverage", s.init_coverage}, {"refine_grow_px", s.refine_grow_px}, {"first_track_grown", s.first_track_grown}, {"outlier_views", s.outlier_views}, {"fit_cycles", s.fit_cycles}, {"fit_weights", s.fit_weights}, {"fit_joints", s.fit_joints}, {"skinned_carve_px", s.skinned_carve_px}, {"photo_weight", s.photo_weight}};
 }
 ProjectSettings settings_from(const json& j) {
   ProjectSettings s;
@@ -41,6 +41,7 @@ ProjectSettings settings_from(const json& j) {
   s.photo_weight = j.value("photo_weight", s.photo_weight);
   s.skinned_carve_px = j.value("skinned_carve_px", s.skinned_carve_px);
   s.fit_weights = j.value("fit_weights", s.fit_weights);
+  s.fit_joints = j.value("fit_joints", s.fit_joints);
   return s;
 }
 }  // namespace

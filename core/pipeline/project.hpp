@@ -63,12 +63,16 @@ struct ProjectSettings {
   /// fitted to every silhouette at the tracked poses, and after the last one this many cycles of
   /// (fit, full-resolution tracking pass) fit shape and poses alternately. 0 = neither (the
   /// paper's method as it is).
-  int fit_cycles = 3;
+  int fit_cycles = 4;
   /// The final fits (fit_cycles) fit the skinning weights too (refine::SilhouetteFitOptions::
   /// fit_weights): bone heat blends a joint by distance along the surface, not the way the
   /// subject's shoulders, hips and neck fold, and where the bones turned against each other the
   /// silhouettes say how it does. false = the rest shape only.
   bool fit_weights = true;
+  /// The final fits move the skeleton's joints too (refine::SilhouetteFitOptions::fit_joints):
+  /// the skeleton fitted to the initial hull turns the limbs about pivots a little off the
+  /// subject's. false = the fitted skeleton as it is.
+  bool fit_joints = true;
   /// Appearance term of the final step's tracking passes (track::FastOptions::photo_weight,
   /// fast optimiser only; not in the paper, whose Sec. 5 names texture consistency as the
   /// missing cue): every model vertex seen in two consecutive frames of a camera should show

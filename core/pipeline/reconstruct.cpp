@@ -483,7 +483,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
     ctx.check_stop();
     const auto tt0 = Clock::now();
     const std::string stamp = hash_text(prev_stamp + "final_track" + std::to_string(S.fit_cycles) + "/outline_corrected/smooth16" +
-                                        (S.fit_weights ? "/weights" : "") +
+                                        (S.fit_weights ? "/weights" : "") + (S.fit_joints ? "/joints" : "") +
                                         (S.photo_weight > 0 && S.optimizer == "fast" ? "/photo_lcn" + std::to_string(S.photo_weight) : ""));
     const fs::path fin = project.path("final");
     if (stamps.fresh("final_track", stamp, {fin / "poses.json", fin / "energy.json", fin / "rest.ply", fin / "weights.json"})) {
@@ -538,10 +538,12 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
       // with the shape (fit_weights: plaid +0.0033 more, 31.3k -> 24.3k XOR pixels over the
       // reconstruct views). The iterations' fits keep bone heat's weights: every refinement
       // skins its new hull afresh, and weights fitted there only steered the next tracking
-      // (measured: no gain).
+      // (measured: no gain). With fit_joints the skeleton's joints move too (plaid +0.0021,
+      // wobble +0.0014; still -0.0001), so the final model's skeleton is the fitted one.
       refine::SilhouetteFitOptions final_fit;
       final_fit.smooth = 16;
       final_fit.fit_weights = S.fit_weights;
+      final_fit.fit_joints = S.fit_joints;
       const int passes = std::max(S.fit_cycles, 1);
       for (int c = 1; c <= passes; ++c) {
         const bool last = c == passes;

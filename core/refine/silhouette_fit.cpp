@@ -34,6 +34,8 @@ struct Measurement {
   std::vector<MatU> A;
   std::vector<VecU> b;
   std::vector<int> count;  // views where the vertex is on the outline
+  Eigen::MatrixXd joint_N;  // normal equations of the joint moves (fit_joints), 3 per bone
+  Eigen::VectorXd joint_r;
 };
 
 /// True when the 3x3 pixels around (x, y) of a 0/255 mask hold both values (on the outline).
@@ -86,7 +88,8 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
                                        const SilhouetteFitOptions& opt, const JobContext& ctx) {
   if (poses.size() != cap.frames.size())
     throw std::invalid_argument("fit_to_silhouettes: one pose per capture frame expected");
-  const body::Skeleton& skel = model.skeleton;
+  body::Skeleton skel = model.skeleton;
+  const int nb = skel.bone_count();
   const size_t V = model.rest.vertices.size();
   const size_t F = sils.frames.size(), C = sils.cameras.size();
   const auto renderer = track::make_silhouette_renderer(track::RenderBackend::kCpu, model.rest);
@@ -94,9 +97,19 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
   for (size_t ci = 0; ci < C; ++ci)
     for (size_t fi = 0; fi < F; ++fi)
       inputs[ci * F + fi] = track::prepare_input_mask(sils.items[ci * F + fi]->mask());
-  std::vector<std::vector<Eigen::Matrix4d>> H(F);
-  for (size_t fi = 0; fi < F; ++fi)
-    H[fi] = body::skinning_transforms(skel, body::forward_kinematics(skel, poses[static_cast<size_t>(sils.frames[fi])]));
+  // Per frame: the skinning transforms H_b = M_b(θ_t) M_b(0)^-1 and the bones' frames M_b(θ_t);
+  // M0 the bones' frames at θ = 0 (rebuilt when the joints move).
+  std::vector<std::vector<Eigen::Matrix4d>> H(F), Mt(F);
+  std::vector<Eigen::Matrix4d> M0;
+  auto transforms = [&](const body::Skeleton& sk) {
+    M0 = body::forward_kinematics(sk, sk.zero_pose());
+    for (size_t fi = 0; fi < F; ++fi) {
+      Mt[fi] = body::forward_kinematics(sk, poses[static_cast<size_t>(sils.frames[fi])]);
+      H[fi] = body::skinning_transforms(sk, Mt[fi]);
+    }
+  };
+  transforms(skel);
+  const int J = opt.fit_joints ? 3 * nb : 0;  // joint unknowns: each bone's offset from its parent
 
   // Every view renders the posed model; its outline vertices (normal across the ray, facing
   // out of the rendered silhouette) read the observed signed distance at their sub-pixel
@@ -105,6 +118,8 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
   auto measure = [&](const std::vector<geometry::Vec3f>& rest, const body::SkinWeights& weights) {
     std::vector<long long> xors(F, 0);
     std::vector<std::vector<Reading>> readings(F);
+    std::vector<Eigen::MatrixXd> Nj(F, Eigen::MatrixXd::Zero(J, J));
+    std::vector<Eigen::VectorXd> rj(F, Eigen::VectorXd::Zero(J));
     tt::parallel_for(0, F, [&](size_t fi) {
       const int t = sils.frames[fi];
       const std::vector<geometry::Vec3f> posed = body::skin_vertices(rest, weights, H[fi]);
@@ -156,11 +171,57 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
             }
           }
           readings[fi].push_back(rd);
+          if (J > 0) {
+            // Moving joint j by δ (its offset, in the parent's frame) moves a vertex of bone b
+            // below it by (L(M_p(θ)) - L(H_b) L(M_p(0))) δ, p = j's parent (L: the 3x3 part).
+            // Only the joints above the vertex's bones move it: accumulate those blocks only.
+            std::array<int, 64> js;
+            std::array<Eigen::Vector3d, 64> ph;
+            int nj = 0;
+            for (int i = 0; i < body::kMaxInfluences; ++i) {
+              const int bone = weights.bone[k][i];
+              const double w = weights.weight[k][i];
+              if (bone < 0 || w == 0) continue;
+              const Eigen::Matrix3d Lh = H[fi][static_cast<size_t>(bone)].topLeftCorner<3, 3>();
+              for (int j = bone; j >= 0; j = skel.bones[static_cast<size_t>(j)].parent) {
+                const int par = skel.bones[static_cast<size_t>(j)].parent;
+                const Eigen::Matrix3d Pt = par < 0 ? Eigen::Matrix3d::Identity() : Eigen::Matrix3d(Mt[fi][static_cast<size_t>(par)].topLeftCorner<3, 3>());
+                const Eigen::Matrix3d P0 = par < 0 ? Eigen::Matrix3d::Identity() : Eigen::Matrix3d(M0[static_cast<size_t>(par)].topLeftCorner<3, 3>());
+                const Eigen::Vector3d d = w * (n.transpose() * (Pt - Lh * P0)).transpose();
+                int slot = 0;
+                while (slot < nj && js[static_cast<size_t>(slot)] != j) ++slot;
+                if (slot == nj) {
+                  if (nj == static_cast<int>(js.size())) continue;  // deeper than any body skeleton
+                  js[static_cast<size_t>(nj)] = j;
+                  ph[static_cast<size_t>(nj++)] = Eigen::Vector3d::Zero();
+                }
+                ph[static_cast<size_t>(slot)] += d;
+              }
+            }
+            for (int a = 0; a < nj; ++a) {
+              const int ja = js[static_cast<size_t>(a)];
+              rj[fi].segment<3>(3 * ja) += ph[static_cast<size_t>(a)] * static_cast<double>(rd.e);
+              for (int b = 0; b < nj; ++b) {
+                const int jb = js[static_cast<size_t>(b)];
+                if (jb > ja) continue;  // the lower triangle of blocks (ja >= jb)
+                Nj[fi].block<3, 3>(3 * ja, 3 * jb) += ph[static_cast<size_t>(a)] * ph[static_cast<size_t>(b)].transpose();
+              }
+            }
+          }
         }
       }
     });
     Measurement m;
     for (long long x : xors) m.xor_pixels += x;
+    m.joint_N = Eigen::MatrixXd::Zero(J, J);
+    m.joint_r = Eigen::VectorXd::Zero(J);
+    for (size_t fi = 0; fi < F; ++fi) {
+      m.joint_N += Nj[fi];
+      m.joint_r += rj[fi];
+    }
+    // Blocks (ja, jb) with ja >= jb were accumulated whole: mirror them.
+    for (int a = 0; a < J / 3; ++a)
+      for (int b = 0; b < a; ++b) m.joint_N.block<3, 3>(3 * b, 3 * a) = m.joint_N.block<3, 3>(3 * a, 3 * b).transpose();
     m.A.assign(V, MatU::Zero());
     m.b.assign(V, VecU::Zero());
     m.count.assign(V, 0);
@@ -197,9 +258,39 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
   out.xor_per_round.push_back(cur.xor_pixels);
   double step_scale = 1.0;
   const int U = opt.fit_weights ? kUnknowns : 1;
+  double joint_scale = 1.0;
   for (int r = 0; r < opt.rounds; ++r) {
     ctx.check_stop();
     ctx.report(static_cast<double>(r) / opt.rounds, "refine", "silhouette fit round " + std::to_string(r + 1));
+    if (J > 0) {
+      // The joints first: one least-squares step of all of them over every reading, with a prior
+      // against moving (joint_reg); kept when the XOR falls.
+      Eigen::MatrixXd N = cur.joint_N;
+      N.diagonal().array() += opt.joint_reg;
+      const Eigen::VectorXd delta = N.ldlt().solve(cur.joint_r) * joint_scale;
+      body::Skeleton trial = skel;
+      for (int j = 0; j < nb; ++j) {
+        Eigen::Vector3d dj = delta.segment<3>(3 * j);
+        if (dj.norm() > opt.max_joint_step_m) dj *= opt.max_joint_step_m / dj.norm();
+        body::Bone& bone = trial.bones[static_cast<size_t>(j)];
+        const Eigen::Vector3d old_offset = bone.rest_offset.topRightCorner<3, 1>();
+        bone.rest_offset.topRightCorner<3, 1>() += dj;
+        if (bone.parent >= 0) {  // the parent's far end follows where it was this joint
+          Eigen::Vector3d& tip = trial.bones[static_cast<size_t>(bone.parent)].tip;
+          if ((tip - old_offset).norm() < 1e-9) tip = bone.rest_offset.topRightCorner<3, 1>();
+        }
+      }
+      transforms(trial);
+      Measurement m = measure(rest, weights);
+      if (m.xor_pixels < cur.xor_pixels) {
+        skel = std::move(trial);
+        cur = std::move(m);
+        out.xor_per_round.push_back(cur.xor_pixels);
+      } else {
+        transforms(skel);
+        joint_scale *= 0.5;
+      }
+    }
     // Data term: each vertex's readings in least squares (without weights: the mean wanted move
     // over its outline views, weighted by their number); the smoothness term carries the
     // solution to its neighbours (weighted Jacobi iterations; a weight change is carried to a
@@ -274,6 +365,7 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
   }
   out.model.rest.vertices = rest;
   out.model.weights = weights;
+  out.model.skeleton = skel;
   double s = 0;
   for (double x : total) s += std::abs(x);
   out.mean_move_m = V ? s / static_cast<double>(V) : 0.0;

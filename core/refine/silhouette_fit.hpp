@@ -44,6 +44,14 @@ struct SilhouetteFitOptions {
   double weight_reg = 2e-5;       // m^2 per unit of weight change squared
   double max_weight_step = 0.2;   // largest change of one weight in one round
   double weight_smooth = 2e-3;    // smoothness of the weight changes per edge, m^2 per unit squared
+  /// The joints too: before each round's vertex step, every bone's offset from its parent (where
+  /// it turns) moves by one least-squares step over all readings (a vertex of bone b below joint
+  /// j moves by (L(M_p(θ)) - L(H_b) L(M_p(0))) δ_j, p = j's parent), kept when the XOR falls.
+  /// A skeleton fitted to a hull turns its limbs about pivots a little off the subject's, which
+  /// no rest shape or weights can make up for in every frame.
+  bool fit_joints = false;
+  double joint_reg = 10.0;        // prior against moving a joint (m^2 of readings per m^2)
+  double max_joint_step_m = 0.01; // largest move of one joint in one round
 };
 
 struct SilhouetteFitResult {

@@ -1,7 +1,8 @@
-// The silhouette fit's skinning weights (SilhouetteFitOptions::fit_weights) on a moving
-// mannequin: its true rest shape and poses, but rigid weights (every vertex on its strongest
-// bone only). The weights fitted to the silhouettes move towards the true blend and the model
-// matches the silhouettes better than the rest shape alone can make it.
+// The silhouette fit's skinning weights and joints (SilhouetteFitOptions::fit_weights,
+// fit_joints) on a moving mannequin with its true rest shape and poses: from rigid weights
+// (every vertex on its strongest bone only) the fitted weights move towards the true blend, and
+// joints moved off their places move back; either way the model matches the silhouettes better
+// than the rest shape alone can make it.
 #include <cmath>
 #include <cstdio>
 
@@ -48,23 +49,45 @@ double weight_error(const body::SkinWeights& w, const body::SkinWeights& truth) 
 
 }  // namespace
 
-TEST(WeightFit, RigidWeightsMoveTowardsTheTrueBlend) {
-  test::TempDir dir;
-  synth::SynthOptions o;
-  o.frames = 8;
-  o.width = 400;
-  o.height = 300;
-  o.motion.kind = synth::MotionKind::kPlaid;
-  o.seed = 1;
-  synth::generate(o, synth::mannequin(), dir.path() / "cap", JobContext{});
-  const capture::Capture cap = capture::read_capture(dir.path() / "cap");
-  std::vector<int> frames(cap.frames.size());
-  for (size_t t = 0; t < frames.size(); ++t) frames[t] = static_cast<int>(t);
-  const silhouette::SilhouetteSet sils =
-      silhouette::load_silhouettes(cap, cap.reconstruct_cameras(), frames, 0.f, {}, JobContext{});
+class RigFit : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new test::TempDir();
+    synth::SynthOptions o;
+    o.frames = 8;
+    o.width = 400;
+    o.height = 300;
+    o.motion.kind = synth::MotionKind::kPlaid;
+    o.seed = 1;
+    synth::generate(o, synth::mannequin(), dir_->path() / "cap", JobContext{});
+    cap_ = new capture::Capture(capture::read_capture(dir_->path() / "cap"));
+    std::vector<int> frames(cap_->frames.size());
+    for (size_t t = 0; t < frames.size(); ++t) frames[t] = static_cast<int>(t);
+    sils_ = new silhouette::SilhouetteSet(
+        silhouette::load_silhouettes(*cap_, cap_->reconstruct_cameras(), frames, 0.f, {}, JobContext{}));
+  }
+  static void TearDownTestSuite() {
+    delete sils_;
+    delete cap_;
+    delete dir_;
+  }
+  static std::vector<Eigen::VectorXd> truth_poses() {
+    return track::poses_from_json(synth::mannequin().model.skeleton,
+                                  read_json(dir_->path() / "cap/ground_truth/joint_angles.json"), "truth");
+  }
+  static test::TempDir* dir_;
+  static capture::Capture* cap_;
+  static silhouette::SilhouetteSet* sils_;
+};
+test::TempDir* RigFit::dir_ = nullptr;
+capture::Capture* RigFit::cap_ = nullptr;
+silhouette::SilhouetteSet* RigFit::sils_ = nullptr;
 
+TEST_F(RigFit, RigidWeightsMoveTowardsTheTrueBlend) {
+  const capture::Capture& cap = *cap_;
+  const silhouette::SilhouetteSet& sils = *sils_;
   const body::SkinnedModel& truth = synth::mannequin().model;
-  const auto poses = track::poses_from_json(truth.skeleton, read_json(dir.path() / "cap/ground_truth/joint_angles.json"), "truth");
+  const auto poses = truth_poses();
   body::SkinnedModel model = truth;
   model.weights = rigid(truth.weights);
 
@@ -91,4 +114,38 @@ TEST(WeightFit, RigidWeightsMoveTowardsTheTrueBlend) {
     }
     ASSERT_NEAR(sum, 1.f, 1e-5) << k;
   }
+}
+
+TEST_F(RigFit, JointsMovedOffTheirPlacesMoveBack) {
+  const body::SkinnedModel& truth = synth::mannequin().model;
+  const auto poses = truth_poses();
+  body::SkinnedModel model = truth;
+  // The shoulders 2 cm and an elbow 1.5 cm off (as a skeleton fitted to a hull may put them).
+  const std::vector<std::pair<std::string, Eigen::Vector3d>> moved = {
+      {"humerus_l", {0.02, 0.0, 0.0}}, {"humerus_r", {0.0, 0.02, 0.0}}, {"radius_l", {0.0, 0.015, 0.0}}};
+  auto offset_error = [&](const body::Skeleton& s) {
+    double e = 0;
+    for (const auto& [name, d] : moved) {
+      const int b = s.bone_index(name);
+      e += (s.bones[static_cast<size_t>(b)].rest_offset.topRightCorner<3, 1>() -
+            truth.skeleton.bones[static_cast<size_t>(b)].rest_offset.topRightCorner<3, 1>()).norm();
+    }
+    return e / static_cast<double>(moved.size());
+  };
+  for (const auto& [name, d] : moved)
+    model.skeleton.bones[static_cast<size_t>(model.skeleton.bone_index(name))].rest_offset.topRightCorner<3, 1>() += d;
+
+  refine::SilhouetteFitOptions shape;
+  shape.rounds = 8;
+  shape.smooth = 16;
+  refine::SilhouetteFitOptions joints = shape;
+  joints.fit_joints = true;
+  const refine::SilhouetteFitResult a = refine::fit_to_silhouettes(model, poses, *cap_, *sils_, shape, {});
+  const refine::SilhouetteFitResult b = refine::fit_to_silhouettes(model, poses, *cap_, *sils_, joints, {});
+  const double e0 = offset_error(model.skeleton), eb = offset_error(b.model.skeleton);
+  std::printf("[joints] XOR %lld -> shape only %lld / with joints %lld px; joint offset error %.1f -> %.1f mm\n",
+              a.xor_per_round.front(), a.xor_per_round.back(), b.xor_per_round.back(), 1000 * e0, 1000 * eb);
+  EXPECT_EQ(a.model.skeleton.bones[1].rest_offset, model.skeleton.bones[1].rest_offset);  // off: as given
+  EXPECT_LT(static_cast<double>(b.xor_per_round.back()), 0.8 * static_cast<double>(a.xor_per_round.back()));
+  EXPECT_LT(eb, 0.5 * e0);
 }
