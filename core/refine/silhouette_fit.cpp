@@ -185,6 +185,7 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
               const Eigen::Matrix3d Lh = H[fi][static_cast<size_t>(bone)].topLeftCorner<3, 3>();
               for (int j = bone; j >= 0; j = skel.bones[static_cast<size_t>(j)].parent) {
                 const int par = skel.bones[static_cast<size_t>(j)].parent;
+                if (par < 0) break;  // the root's offset places the whole skeleton: not fitted
                 const Eigen::Matrix3d Pt = par < 0 ? Eigen::Matrix3d::Identity() : Eigen::Matrix3d(Mt[fi][static_cast<size_t>(par)].topLeftCorner<3, 3>());
                 const Eigen::Matrix3d P0 = par < 0 ? Eigen::Matrix3d::Identity() : Eigen::Matrix3d(M0[static_cast<size_t>(par)].topLeftCorner<3, 3>());
                 const Eigen::Vector3d d = w * (n.transpose() * (Pt - Lh * P0)).transpose();
@@ -264,21 +265,34 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
     ctx.report(static_cast<double>(r) / opt.rounds, "refine", "silhouette fit round " + std::to_string(r + 1));
     if (J > 0) {
       // The joints first: one least-squares step of all of them over every reading, with a prior
-      // against moving (joint_reg); kept when the XOR falls.
+      // against moving them from where they started (joint_reg: a freedom the readings hardly
+      // see, such as a leg's joints when the legs hardly turn, stays put instead of wandering
+      // a step per round); kept when the XOR falls.
       Eigen::MatrixXd N = cur.joint_N;
       N.diagonal().array() += opt.joint_reg;
-      const Eigen::VectorXd delta = N.ldlt().solve(cur.joint_r) * joint_scale;
+      Eigen::VectorXd moved(J);
+      for (int j = 0; j < nb; ++j)
+        moved.segment<3>(3 * j) = skel.bones[static_cast<size_t>(j)].rest_offset.topRightCorner<3, 1>() -
+                                  model.skeleton.bones[static_cast<size_t>(j)].rest_offset.topRightCorner<3, 1>();
+      const Eigen::VectorXd delta = N.ldlt().solve(cur.joint_r - opt.joint_reg * moved) * joint_scale;
       body::Skeleton trial = skel;
+      // A parent's far end (tip) is where its child joint was: it follows that child when it is
+      // the only child there (a chain such as humerus -> radius), and stays where several
+      // children start (the thorax's end, shared by the neck and both clavicles).
+      auto at_tip = [&](int j) {
+        const body::Bone& b = skel.bones[static_cast<size_t>(j)];
+        return b.parent >= 0 && (skel.bones[static_cast<size_t>(b.parent)].tip - b.rest_offset.topRightCorner<3, 1>()).norm() < 1e-9;
+      };
+      std::vector<int> children_at_tip(static_cast<size_t>(nb), 0);
+      for (int j = 0; j < nb; ++j)
+        if (at_tip(j)) ++children_at_tip[static_cast<size_t>(skel.bones[static_cast<size_t>(j)].parent)];
       for (int j = 0; j < nb; ++j) {
         Eigen::Vector3d dj = delta.segment<3>(3 * j);
         if (dj.norm() > opt.max_joint_step_m) dj *= opt.max_joint_step_m / dj.norm();
         body::Bone& bone = trial.bones[static_cast<size_t>(j)];
-        const Eigen::Vector3d old_offset = bone.rest_offset.topRightCorner<3, 1>();
         bone.rest_offset.topRightCorner<3, 1>() += dj;
-        if (bone.parent >= 0) {  // the parent's far end follows where it was this joint
-          Eigen::Vector3d& tip = trial.bones[static_cast<size_t>(bone.parent)].tip;
-          if ((tip - old_offset).norm() < 1e-9) tip = bone.rest_offset.topRightCorner<3, 1>();
-        }
+        if (at_tip(j) && children_at_tip[static_cast<size_t>(bone.parent)] == 1)
+          trial.bones[static_cast<size_t>(bone.parent)].tip = bone.rest_offset.topRightCorner<3, 1>();
       }
       transforms(trial);
       Measurement m = measure(rest, weights);

@@ -45,18 +45,24 @@ struct SilhouetteFitOptions {
   double max_weight_step = 0.2;   // largest change of one weight in one round
   double weight_smooth = 2e-3;    // smoothness of the weight changes per edge, m^2 per unit squared
   /// The joints too: before each round's vertex step, every bone's offset from its parent (where
-  /// it turns) moves by one least-squares step over all readings (a vertex of bone b below joint
-  /// j moves by (L(M_p(θ)) - L(H_b) L(M_p(0))) δ_j, p = j's parent), kept when the XOR falls.
-  /// A skeleton fitted to a hull turns its limbs about pivots a little off the subject's, which
-  /// no rest shape or weights can make up for in every frame.
+  /// it turns; not the root's, which places the whole skeleton) moves by one least-squares step
+  /// over all readings (a vertex of bone b below joint j moves by (L(M_p(θ)) - L(H_b) L(M_p(0))) δ_j,
+  /// p = j's parent), kept when the XOR falls. A skeleton fitted to a hull turns its limbs about
+  /// pivots a little off the subject's, which no rest shape or weights can make up for in every
+  /// frame.
   bool fit_joints = false;
-  double joint_reg = 10.0;        // prior against moving a joint (m^2 of readings per m^2)
+  /// Prior against moving a joint from where it started (m^2 of readings per m^2): a joint the
+  /// readings hardly see (a leg's when the legs hardly turn) stays put. Plaid, root excluded:
+  /// 10 / 30 / 100 -> held-out 0.9770 / 0.9769 / 0.9762, the joints' mean distance to the true
+  /// ones 30.8 / 30.0 / 31.9 mm from the fitted skeleton's 33.0 (with a prior on each step
+  /// instead, 0.9773 but 41 mm: unseen joints wandered a step per round).
+  double joint_reg = 30.0;
   double max_joint_step_m = 0.01; // largest move of one joint in one round
 };
 
 struct SilhouetteFitResult {
   body::SkinnedModel model;
-  std::vector<long long> xor_per_round;  // summed XOR pixels before round 1, then after each kept round
+  std::vector<long long> xor_per_round;  // summed XOR pixels before round 1, then after each kept step (joints' too)
   int rounds_kept = 0;
   double mean_move_m = 0;                // mean |total move| over the vertices
 };

@@ -140,6 +140,9 @@ TEST_F(RigFit, JointsMovedOffTheirPlacesMoveBack) {
   shape.smooth = 16;
   refine::SilhouetteFitOptions joints = shape;
   joints.fit_joints = true;
+  // The prior against moving weighs as many readings as the pipeline's default does against 30
+  // frames at 800x600 (8 frames at 400x300 read about an eighth as many outline points).
+  joints.joint_reg = refine::SilhouetteFitOptions{}.joint_reg / 8;
   const refine::SilhouetteFitResult a = refine::fit_to_silhouettes(model, poses, *cap_, *sils_, shape, {});
   const refine::SilhouetteFitResult b = refine::fit_to_silhouettes(model, poses, *cap_, *sils_, joints, {});
   const double e0 = offset_error(model.skeleton), eb = offset_error(b.model.skeleton);
