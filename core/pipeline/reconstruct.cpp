@@ -91,6 +91,7 @@ std::vector<int> outlier_frames(const std::vector<double>& sil) {
 
 json fit_json(const refine::SilhouetteFitResult& r, double seconds) {
   return {{"xor_px", r.xor_per_round}, {"rounds_kept", r.rounds_kept}, {"mean_move_mm", 1000.0 * r.mean_move_m},
+          {"mean_weight_change", r.mean_weight_change}, {"max_joint_move_mm", 1000.0 * r.max_joint_move_m},
           {"seconds", seconds}};
 }
 

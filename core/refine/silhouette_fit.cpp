@@ -265,7 +265,7 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
     ctx.report(static_cast<double>(r) / opt.rounds, "refine", "silhouette fit round " + std::to_string(r + 1));
     if (J > 0) {
       // The joints first: one least-squares step of all of them over every reading, with a prior
-      // against moving them from where they started (joint_reg: a freedom the readings hardly
+      // against moving them from where this fit started (joint_reg: a freedom the readings hardly
       // see, such as a leg's joints when the legs hardly turn, stays put instead of wandering
       // a step per round); kept when the XOR falls.
       Eigen::MatrixXd N = cur.joint_N;
@@ -383,6 +383,13 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
   double s = 0;
   for (double x : total) s += std::abs(x);
   out.mean_move_m = V ? s / static_cast<double>(V) : 0.0;
+  double dw = 0;
+  for (size_t k = 0; k < V; ++k)
+    for (int i = 0; i < body::kMaxInfluences; ++i) dw += 0.5 * std::abs(weights.weight[k][i] - model.weights.weight[k][i]);
+  out.mean_weight_change = V ? dw / static_cast<double>(V) : 0.0;
+  for (int j = 0; j < nb; ++j)
+    out.max_joint_move_m = std::max(out.max_joint_move_m, (skel.bones[static_cast<size_t>(j)].rest_offset.topRightCorner<3, 1>() -
+                                                           model.skeleton.bones[static_cast<size_t>(j)].rest_offset.topRightCorner<3, 1>()).norm());
   return out;
 }
 

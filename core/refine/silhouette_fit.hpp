@@ -51,8 +51,11 @@ struct SilhouetteFitOptions {
   /// pivots a little off the subject's, which no rest shape or weights can make up for in every
   /// frame.
   bool fit_joints = false;
-  /// Prior against moving a joint from where it started (m^2 of readings per m^2): a joint the
-  /// readings hardly see (a leg's when the legs hardly turn) stays put. Plaid, root excluded:
+  /// Prior against moving a joint from where this fit started (m^2 of readings per m^2): a joint
+  /// the readings hardly see (a leg's when the legs hardly turn) stays put. (Each of the
+  /// pipeline's final cycles starts from the previous one's joints; held to the skeleton fit's
+  /// joints across all cycles instead, plaid ended at 0.9764 with its joints 30.6 mm from the
+  /// true ones, against 0.9769 and 30.0 mm.) Plaid, root excluded:
   /// 10 / 30 / 100 -> held-out 0.9770 / 0.9769 / 0.9762, the joints' mean distance to the true
   /// ones 30.8 / 30.0 / 31.9 mm from the fitted skeleton's 33.0 (with a prior on each step
   /// instead, 0.9773 but 41 mm: unseen joints wandered a step per round).
@@ -65,6 +68,8 @@ struct SilhouetteFitResult {
   std::vector<long long> xor_per_round;  // summed XOR pixels before round 1, then after each kept step (joints' too)
   int rounds_kept = 0;
   double mean_move_m = 0;                // mean |total move| over the vertices
+  double mean_weight_change = 0;         // fit_weights: mean over vertices of sum_i |w_i - w_i start| / 2
+  double max_joint_move_m = 0;           // fit_joints: the largest move of a joint from its start
 };
 
 /// Fits model.rest to the silhouettes of `sils` (its cameras and frames) posed by poses (one per

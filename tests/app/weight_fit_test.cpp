@@ -102,6 +102,9 @@ TEST_F(RigFit, RigidWeightsMoveTowardsTheTrueBlend) {
   std::printf("[weights] XOR %lld -> shape only %lld / with weights %lld px; weight error %.4f -> %.4f\n",
               a.xor_per_round.front(), a.xor_per_round.back(), b.xor_per_round.back(), e0, eb);
   EXPECT_EQ(a.model.weights.weight, model.weights.weight);  // off: the weights are the model's own
+  EXPECT_EQ(a.mean_weight_change, 0.0);
+  EXPECT_GT(b.mean_weight_change, 0.0);
+  EXPECT_EQ(b.max_joint_move_m, 0.0);  // joints off
   EXPECT_LT(static_cast<double>(b.xor_per_round.back()), 0.9 * static_cast<double>(a.xor_per_round.back()));
   EXPECT_LT(eb, e0);
   // Still a partition of unity over the same candidate bones.
@@ -149,6 +152,11 @@ TEST_F(RigFit, JointsMovedOffTheirPlacesMoveBack) {
   std::printf("[joints] XOR %lld -> shape only %lld / with joints %lld px; joint offset error %.1f -> %.1f mm\n",
               a.xor_per_round.front(), a.xor_per_round.back(), b.xor_per_round.back(), 1000 * e0, 1000 * eb);
   EXPECT_EQ(a.model.skeleton.bones[1].rest_offset, model.skeleton.bones[1].rest_offset);  // off: as given
+  EXPECT_EQ(a.max_joint_move_m, 0.0);
+  EXPECT_GT(b.max_joint_move_m, 0.005);
+  EXPECT_LE(b.max_joint_move_m, joints.rounds * joints.max_joint_step_m + 1e-9);
+  // The root's offset places the whole skeleton: never fitted.
+  EXPECT_EQ(b.model.skeleton.bones[0].rest_offset, model.skeleton.bones[0].rest_offset);
   EXPECT_LT(static_cast<double>(b.xor_per_round.back()), 0.8 * static_cast<double>(a.xor_per_round.back()));
   EXPECT_LT(eb, 0.5 * e0);
 }
