@@ -63,7 +63,7 @@ struct ProjectSettings {
   /// fitted to every silhouette at the tracked poses, and after the last one this many cycles of
   /// (fit, full-resolution tracking pass) fit shape and poses alternately. 0 = neither (the
   /// paper's method as it is).
-  int fit_cycles = 4;
+  int fit_cycles = 5;
   /// The final fits (fit_cycles) fit the skinning weights too (refine::SilhouetteFitOptions::
   /// fit_weights): bone heat blends a joint by distance along the surface, not the way the
   /// subject's shoulders, hips and neck fold, and where the bones turned against each other the
