@@ -539,8 +539,9 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
       // with the shape (fit_weights: plaid +0.0033 more, 31.3k -> 24.3k XOR pixels over the
       // reconstruct views). The iterations' fits keep bone heat's weights: every refinement
       // skins its new hull afresh, and weights fitted there only steered the next tracking
-      // (measured: no gain). With fit_joints the skeleton's joints move too (plaid +0.0021,
-      // wobble +0.0014; still -0.0001), so the final model's skeleton is the fitted one.
+      // (measured: no gain). With fit_joints the skeleton's joints move too (with the 4th and
+      // 5th cycle: plaid 0.9745 -> 0.9774, wobble 0.9823 -> 0.9840, still 0.9912 -> 0.9909), so
+      // the final model's skeleton is the fitted one.
       refine::SilhouetteFitOptions final_fit;
       final_fit.smooth = 16;
       final_fit.fit_weights = S.fit_weights;

@@ -28,12 +28,11 @@ struct Reading {
 };
 
 /// What one pass over every view measured for the current rest vertices and weights: per vertex
-/// the normal equations of its readings (A x = b, x = unknowns above) and their count.
+/// the normal equations of its readings (A x = b, x = unknowns above).
 struct Measurement {
   long long xor_pixels = 0;
   std::vector<MatU> A;
   std::vector<VecU> b;
-  std::vector<int> count;  // views where the vertex is on the outline
   Eigen::MatrixXd joint_N;  // normal equations of the joint moves (fit_joints), 3 per bone
   Eigen::VectorXd joint_r;
 };
@@ -97,19 +96,36 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
   for (size_t ci = 0; ci < C; ++ci)
     for (size_t fi = 0; fi < F; ++fi)
       inputs[ci * F + fi] = track::prepare_input_mask(sils.items[ci * F + fi]->mask());
-  // Per frame: the skinning transforms H_b = M_b(θ_t) M_b(0)^-1 and the bones' frames M_b(θ_t);
-  // M0 the bones' frames at θ = 0 (rebuilt when the joints move).
-  std::vector<std::vector<Eigen::Matrix4d>> H(F), Mt(F);
-  std::vector<Eigen::Matrix4d> M0;
+  const int J = opt.fit_joints ? 3 * nb : 0;  // joint unknowns: each bone's offset from its parent
+  // Per frame: the skinning transforms H_b = M_b(θ_t) M_b(0)^-1 and (fit_joints) for every bone b
+  // the joints j above it (the root's offset, which places the whole skeleton, is not fitted)
+  // with D_bj = L(M_p(θ_t)) - L(H_b) L(M_p(0)), p = j's parent, L the 3x3 part: moving joint j by
+  // δ (its offset, in the parent's frame) moves a point of bone b by D_bj δ. Rebuilt when the
+  // joints move.
+  struct JointLever {
+    int joint;
+    Eigen::Matrix3d D;
+  };
+  std::vector<std::vector<Eigen::Matrix4d>> H(F);
+  std::vector<std::vector<std::vector<JointLever>>> levers(F);  // [frame][bone]
   auto transforms = [&](const body::Skeleton& sk) {
-    M0 = body::forward_kinematics(sk, sk.zero_pose());
+    const std::vector<Eigen::Matrix4d> M0 = body::forward_kinematics(sk, sk.zero_pose());
     for (size_t fi = 0; fi < F; ++fi) {
-      Mt[fi] = body::forward_kinematics(sk, poses[static_cast<size_t>(sils.frames[fi])]);
-      H[fi] = body::skinning_transforms(sk, Mt[fi]);
+      const std::vector<Eigen::Matrix4d> Mt = body::forward_kinematics(sk, poses[static_cast<size_t>(sils.frames[fi])]);
+      H[fi] = body::skinning_transforms(sk, Mt);
+      if (J == 0) continue;
+      levers[fi].assign(static_cast<size_t>(nb), {});
+      for (int b = 0; b < nb; ++b) {
+        const Eigen::Matrix3d Lh = H[fi][static_cast<size_t>(b)].topLeftCorner<3, 3>();
+        for (int j = b; sk.bones[static_cast<size_t>(j)].parent >= 0; j = sk.bones[static_cast<size_t>(j)].parent) {
+          const auto p = static_cast<size_t>(sk.bones[static_cast<size_t>(j)].parent);
+          levers[fi][static_cast<size_t>(b)].push_back(
+              {j, Eigen::Matrix3d(Mt[p].topLeftCorner<3, 3>()) - Lh * Eigen::Matrix3d(M0[p].topLeftCorner<3, 3>())});
+        }
+      }
     }
   };
   transforms(skel);
-  const int J = opt.fit_joints ? 3 * nb : 0;  // joint unknowns: each bone's offset from its parent
 
   // Every view renders the posed model; its outline vertices (normal across the ray, facing
   // out of the rendered silhouette) read the observed signed distance at their sub-pixel
@@ -172,9 +188,8 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
           }
           readings[fi].push_back(rd);
           if (J > 0) {
-            // Moving joint j by δ (its offset, in the parent's frame) moves a vertex of bone b
-            // below it by (L(M_p(θ)) - L(H_b) L(M_p(0))) δ, p = j's parent (L: the 3x3 part).
-            // Only the joints above the vertex's bones move it: accumulate those blocks only.
+            // The vertex moves by Σ_i w_i D_{b_i j} δ_j; only the joints above its bones move it:
+            // accumulate those blocks only.
             std::array<int, 64> js;
             std::array<Eigen::Vector3d, 64> ph;
             int nj = 0;
@@ -182,13 +197,9 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
               const int bone = weights.bone[k][i];
               const double w = weights.weight[k][i];
               if (bone < 0 || w == 0) continue;
-              const Eigen::Matrix3d Lh = H[fi][static_cast<size_t>(bone)].topLeftCorner<3, 3>();
-              for (int j = bone; j >= 0; j = skel.bones[static_cast<size_t>(j)].parent) {
-                const int par = skel.bones[static_cast<size_t>(j)].parent;
-                if (par < 0) break;  // the root's offset places the whole skeleton: not fitted
-                const Eigen::Matrix3d Pt = par < 0 ? Eigen::Matrix3d::Identity() : Eigen::Matrix3d(Mt[fi][static_cast<size_t>(par)].topLeftCorner<3, 3>());
-                const Eigen::Matrix3d P0 = par < 0 ? Eigen::Matrix3d::Identity() : Eigen::Matrix3d(M0[static_cast<size_t>(par)].topLeftCorner<3, 3>());
-                const Eigen::Vector3d d = w * (n.transpose() * (Pt - Lh * P0)).transpose();
+              for (const JointLever& lv : levers[fi][static_cast<size_t>(bone)]) {
+                const int j = lv.joint;
+                const Eigen::Vector3d d = w * (n.transpose() * lv.D).transpose();
                 int slot = 0;
                 while (slot < nj && js[static_cast<size_t>(slot)] != j) ++slot;
                 if (slot == nj) {
@@ -225,14 +236,12 @@ SilhouetteFitResult fit_to_silhouettes(const body::SkinnedModel& model, const st
       for (int b = 0; b < a; ++b) m.joint_N.block<3, 3>(3 * b, 3 * a) = m.joint_N.block<3, 3>(3 * a, 3 * b).transpose();
     m.A.assign(V, MatU::Zero());
     m.b.assign(V, VecU::Zero());
-    m.count.assign(V, 0);
     for (const auto& list : readings)
       for (const Reading& rd : list) {
         const VecU phi = Eigen::Map<const Eigen::Matrix<float, kUnknowns, 1>>(rd.phi.data()).cast<double>();
         const size_t k = static_cast<size_t>(rd.vertex);
         m.A[k] += phi * phi.transpose();
         m.b[k] += phi * static_cast<double>(rd.e);
-        ++m.count[k];
       }
     return m;
   };
