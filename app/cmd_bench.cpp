@@ -10,8 +10,6 @@
 //    exponents time ~ frames^a, pixels^b (least squares on logs).
 // Writes DIR/bench.json and DIR/bench.md (Markdown table with the machine and the paper's figures).
 #include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -24,6 +22,8 @@
 #include <sstream>
 #include <thread>
 
+#include "app/bench_accuracy.hpp"
+#include "app/child_process.hpp"
 #include "app/command.hpp"
 #include "core/body/skinning.hpp"
 #include "core/capture/capture.hpp"
@@ -43,6 +43,7 @@ using namespace tt;
 namespace fs = std::filesystem;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
+using tt::app::run_self;
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -301,45 +302,6 @@ json bench_optimisers(const fs::path& cap_dir, int frames, int powell_iterations
 
 // ---- full pipeline (child processes) --------------------------------------------------------
 
-struct Child {
-  int status = -1;
-  double wall_s = 0, peak_mb = 0;
-  std::string out;
-};
-
-/// Runs this executable with args; stdout captured, stderr inherited; peak RSS from wait4.
-Child run_self(const std::vector<std::string>& args) {
-  const std::string exe = fs::read_symlink("/proc/self/exe").string();
-  int fd[2];
-  if (pipe(fd) != 0) throw std::runtime_error("bench: pipe() failed");
-  std::vector<char*> argv;
-  argv.push_back(const_cast<char*>(exe.c_str()));
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  const auto t0 = Clock::now();
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error("bench: fork() failed");
-  if (pid == 0) {
-    dup2(fd[1], STDOUT_FILENO);
-    close(fd[0]);
-    close(fd[1]);
-    execv(exe.c_str(), argv.data());
-    _exit(127);
-  }
-  close(fd[1]);
-  Child c;
-  char buf[65536];
-  for (ssize_t n; (n = read(fd[0], buf, sizeof buf)) > 0;) c.out.append(buf, static_cast<size_t>(n));
-  close(fd[0]);
-  rusage ru{};
-  int st = 0;
-  wait4(pid, &st, 0, &ru);
-  c.wall_s = since(t0);
-  c.status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-  c.peak_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;
-  return c;
-}
-
 const char* kStages[] = {"segment", "sfs_hull", "initial_hull", "fit", "skin", "final_track", "texture", "export", "total"};
 
 /// `turntable reconstruct` on a capture, `runs` times (fresh project, no reuse): medians.
@@ -462,12 +424,18 @@ std::string markdown(const json& b) {
 }
 
 struct Args {
-  bool quick = false, json = false;
-  std::string out, backend = "cpu";
-  int repeat = 0;
+  bool quick = false, json = false, accuracy = false;
+  std::string out, backend = "cpu", cases, reconstruct_args;
+  int repeat = 0, seeds = 1;
 };
 
 int run_bench(const Args& a) {
+  if (a.accuracy) {
+    std::vector<std::string> extra;
+    std::istringstream words(a.reconstruct_args);
+    for (std::string w; words >> w;) extra.push_back(w);
+    return tt::app::run_accuracy({a.out, a.cases, a.seeds, a.quick, a.json, extra});
+  }
   const auto t_all = Clock::now();
   const fs::path exe = fs::read_symlink("/proc/self/exe");
   const fs::path dir = a.out.empty() ? exe.parent_path().parent_path() / "bench" : fs::path(a.out);
@@ -550,7 +518,18 @@ tt::app::Registrar reg("bench",
                              ->check(CLI::Range(1, 50));
                          sub.add_option("--backend", a->backend, "Silhouette renderer of the pipeline runs: cpu | gl")
                              ->check(CLI::IsMember({"cpu", "gl"}))->capture_default_str();
-                         sub.add_flag("--json", a->json, "Print bench.json on standard output instead of the table");
+                         sub.add_flag("--json", a->json, "Print bench.json (accuracy.json) on standard output instead of the table");
+                         sub.add_flag("--accuracy", a->accuracy,
+                                      "The accuracy suite instead: bodies x arm poses x still/wobble/large motion x camera "
+                                      "layouts, realistic rendering; writes accuracy.json and accuracy.md (--quick: A-pose, "
+                                      "standard layout, still and wobble)");
+                         sub.add_option("--cases", a->cases, "Accuracy suite: only the cases whose name contains one of "
+                                                             "these comma-separated words (e.g. makehuman,ring36)");
+                         sub.add_option("--seeds", a->seeds, "Accuracy suite: motion seeds per moving case")
+                             ->check(CLI::Range(1, 10))->capture_default_str();
+                         sub.add_option("--reconstruct-args", a->reconstruct_args,
+                                        "Accuracy suite: extra flags for every reconstruct run (one string, e.g. "
+                                        "\"--iterations 5\")");
                          return [a] { return run_bench(*a); };
                        });
 

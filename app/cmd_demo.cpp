@@ -62,9 +62,9 @@ tt::app::Registrar reg(
         const auto& d = r["ground_truth"]["distance_mm"];
         std::printf("\n%-34s %10s %10s\n", "demo (mannequin, wobble)", "SFS", "refined");
         std::printf("%-34s %10.3f %10.3f\n", "held-out Jaccard (camera H)", h["sfs"].get<double>(), h["refined"].get<double>());
-        std::printf("%-34s %10.1f %10.1f\n", "ground truth -> model, mean (mm)", d["sfs"]["gt_to_model"]["mean"].get<double>(),
+        std::printf("%-34s %10.1f %10.1f\n", "GT -> model, mean, area-weighted (mm)", d["sfs"]["gt_to_model"]["mean"].get<double>(),
                     d["refined"]["gt_to_model"]["mean"].get<double>());
-        std::printf("%-34s %10.1f %10.1f\n", "ground truth -> model, p90 (mm)", d["sfs"]["gt_to_model"]["p90"].get<double>(),
+        std::printf("%-34s %10.1f %10.1f\n", "GT -> model, p90, area-weighted (mm)", d["sfs"]["gt_to_model"]["p90"].get<double>(),
                     d["refined"]["gt_to_model"]["p90"].get<double>());
         std::printf("%-34s %21.1f\n", "total time (s)", r["timing_s"]["total"].get<double>());
         std::printf("project: %s (model.glb, report.json, plots/)\n", project.root.string().c_str());

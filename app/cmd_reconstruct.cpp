@@ -85,7 +85,7 @@ tt::app::Registrar reg(
             std::cout << "  held-out Jaccard: none (" << h.value("reason", "") << ")\n";
           if (report.contains("ground_truth")) {
             const auto& d = report["ground_truth"]["distance_mm"];
-            std::cout << "  ground truth -> model mean distance: SFS " << d["sfs"]["gt_to_model"]["mean"].get<double>()
+            std::cout << "  ground truth -> model mean distance (area-weighted): SFS " << d["sfs"]["gt_to_model"]["mean"].get<double>()
                       << " mm, refined " << d["refined"]["gt_to_model"]["mean"].get<double>() << " mm\n";
           }
           const auto& m = report["model"];

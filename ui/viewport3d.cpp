@@ -122,7 +122,7 @@ void Studio::draw_viewport(float w, float h) {
           if (!fs::exists(gt_file)) return std::pair{want, d};
           const geometry::Mesh gt = geometry::read_ply(gt_file);
           const geometry::Mesh posed = model->skinned ? body::pose_mesh(*model->skinned, theta) : model->rigid;
-          d = pipeline::ground_truth_distance(posed, gt).per_gt_vertex;
+          geometry::surface_distance(posed, gt, &d);
         } catch (const std::exception&) {
           d.clear();
         }

@@ -244,6 +244,12 @@ int nearest(const Section& s, const Eigen::Vector2d& p, double reach, int skip =
 // Winter's segment proportions (fractions of stature H).
 constexpr double kAnkle = 0.039, kKnee = 0.285, kHip = 0.530, kShoulder = 0.818, kChin = 0.870;
 constexpr double kUpperArm = 0.186, kForearm = 0.146, kHand = 0.108;
+// Shoulder joint to fingertip (an arm span about the stature): a traced arm is only extended
+// when it is clearly shorter (a lost hand or forearm), not for a body of other proportions.
+constexpr double kArmReach = 0.36, kArmShort = 0.8;
+// Shoulder joints lie about 0.11 H from the midline; a traced point farther out than
+// kShoulderMaxOut is on a raised upper arm, not at the shoulder.
+constexpr double kShoulderOut = 0.11, kShoulderMaxOut = 0.13;
 constexpr double kRootAboveHip = 0.03;  // the pelvis reference point a little above the hip joints
 
 // Least-squares line x(z) = a + b z through points (x or y against z); evaluates it at z.
@@ -546,6 +552,7 @@ BodyGuess guess_in_body_frame(const Skeleton& base, const geometry::Mesh& body) 
         if (q.z() > line.back().z() - 0.06 * H) top.push_back(q);
       shoulder = {line_at(top, 0, zs), line_at(top, 1, zs), zs};
     }
+    if (sigma * (shoulder.x() - mid) > kShoulderMaxOut * H) shoulder.x() = mid + sigma * kShoulderOut * H;
     std::reverse(line.begin(), line.end());
     std::vector<Eigen::Vector3d> poly = {shoulder};
     poly.insert(poly.end(), line.begin(), line.end());
@@ -554,8 +561,8 @@ BodyGuess guess_in_body_frame(const Skeleton& base, const geometry::Mesh& body) 
     for (size_t i = 1; i < poly.size(); ++i) arc.push_back(arc.back() + (poly[i] - poly[i - 1]).norm());
     // A hull may lack the hands or forearms (carved away where they moved between frames):
     // continue a short arm straight, along the shoulder-to-end chord, to the usual arm length.
-    const double arm_length = (kUpperArm + kForearm + kHand) * H, seen = arc.back();
-    if (seen < 0.85 * arm_length) {
+    const double arm_length = kArmReach * H, seen = arc.back();
+    if (seen < kArmShort * arm_length) {
       out.warnings.push_back("skeleton fit: the " + which + " arm ends " + std::to_string(seen) +
                              " m from the shoulder; extending it to the usual length");
       poly.push_back(poly.back() + (poly.back() - shoulder).normalized() * (arm_length - seen));

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <numeric>
+#include <random>
 
 #include "core/util/parallel.hpp"
 
@@ -108,23 +109,62 @@ float TriangleTree::distance(const Vec3f& p, Vec3f* closest, int* triangle) cons
   return std::sqrt(best);
 }
 
-DistanceStats surface_distance(const Mesh& from, const Mesh& to, std::vector<float>* per_vertex) {
-  const TriangleTree tree(to);
-  std::vector<float> d(from.vertices.size());
-  tt::parallel_for(0, d.size(), [&](size_t i) { d[i] = tree.distance(from.vertices[i]); });
+DistanceStats distance_stats(const std::vector<float>& d) {
   DistanceStats s;
-  if (!d.empty()) {
-    double sum = 0;
-    for (float x : d) sum += x;
-    s.mean = sum / static_cast<double>(d.size());
-    std::vector<float> sorted = d;
-    const size_t k = std::min(sorted.size() - 1, static_cast<size_t>(0.9 * static_cast<double>(sorted.size())));
-    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(k), sorted.end());
-    s.p90 = sorted[k];
-    s.max = *std::max_element(d.begin(), d.end());
-  }
+  if (d.empty()) return s;
+  double sum = 0;
+  for (float x : d) sum += x;
+  s.mean = sum / static_cast<double>(d.size());
+  std::vector<float> sorted = d;
+  const size_t k = std::min(sorted.size() - 1, static_cast<size_t>(0.9 * static_cast<double>(sorted.size())));
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(k), sorted.end());
+  s.p90 = sorted[k];
+  s.max = *std::max_element(d.begin(), d.end());
+  return s;
+}
+
+std::vector<float> point_distances(const std::vector<Vec3f>& points, const Mesh& to) {
+  const TriangleTree tree(to);
+  std::vector<float> d(points.size());
+  tt::parallel_for(0, d.size(), [&](size_t i) { d[i] = tree.distance(points[i]); });
+  return d;
+}
+
+DistanceStats surface_distance(const Mesh& from, const Mesh& to, std::vector<float>* per_vertex) {
+  std::vector<float> d = point_distances(from.vertices, to);
+  const DistanceStats s = distance_stats(d);
   if (per_vertex) *per_vertex = std::move(d);
   return s;
+}
+
+std::vector<Vec3f> sample_surface(const Mesh& mesh, int count, unsigned long long seed) {
+  std::vector<double> cumulative(mesh.triangles.size());
+  double total = 0;
+  for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+    const auto& t = mesh.triangles[i];
+    const Vec3f& a = mesh.vertices[t[0]];
+    total += 0.5 * static_cast<double>((mesh.vertices[t[1]] - a).cross(mesh.vertices[t[2]] - a).norm());
+    cumulative[i] = total;
+  }
+  std::vector<Vec3f> out;
+  if (count <= 0 || total <= 0) return out;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  out.reserve(static_cast<size_t>(count));
+  for (int k = 0; k < count; ++k) {
+    const double at = u(rng) * total;
+    const size_t i = std::min(cumulative.size() - 1,
+                              static_cast<size_t>(std::lower_bound(cumulative.begin(), cumulative.end(), at) - cumulative.begin()));
+    double r1 = u(rng), r2 = u(rng);
+    if (r1 + r2 > 1.0) {  // fold the unit square onto the triangle
+      r1 = 1.0 - r1;
+      r2 = 1.0 - r2;
+    }
+    const auto& t = mesh.triangles[i];
+    const Vec3f& a = mesh.vertices[t[0]];
+    out.push_back(a + static_cast<float>(r1) * (mesh.vertices[t[1]] - a) + static_cast<float>(r2) * (mesh.vertices[t[2]] - a));
+  }
+  return out;
 }
 
 }  // namespace tt::geometry

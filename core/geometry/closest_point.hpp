@@ -36,4 +36,15 @@ struct DistanceStats {
 /// Distances from every vertex of `from` to the surface of `to` (per-vertex list optional).
 DistanceStats surface_distance(const Mesh& from, const Mesh& to, std::vector<float>* per_vertex = nullptr);
 
+/// Statistics of a list of distances (mean, 90th percentile, max; zeros when empty).
+DistanceStats distance_stats(const std::vector<float>& d);
+
+/// `count` points spread uniformly over the surface (each triangle drawn with probability
+/// proportional to its area, uniform inside it), deterministic in `seed`. Area-weighted
+/// statistics over them do not favour the finely meshed parts of a body (hands, face).
+std::vector<Vec3f> sample_surface(const Mesh& mesh, int count, unsigned long long seed = 1);
+
+/// Distances from every point to the surface of `to`.
+std::vector<float> point_distances(const std::vector<Vec3f>& points, const Mesh& to);
+
 }  // namespace tt::geometry

@@ -2,9 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include <opencv2/core.hpp>
+
+#include "core/body/skeleton.hpp"
+#include "core/synth/pose_tools.hpp"
+#include "core/util/parallel.hpp"
 
 namespace tt::pipeline {
 
@@ -17,18 +22,109 @@ double jaccard(const cv::Mat& a, const cv::Mat& b) {
   return nu == 0 ? 1.0 : static_cast<double>(cv::countNonZero(i)) / nu;
 }
 
-GroundTruthDistance ground_truth_distance(const geometry::Mesh& gt, const geometry::Mesh& model) {
+const char* body_part_name(BodyPart p) {
+  static const char* names[kBodyPartCount] = {"hands", "forearms", "upper_arms", "head", "trunk", "legs"};
+  return names[static_cast<int>(p)];
+}
+
+namespace {
+
+BodyPart part_of_role(synth::BoneRole r) {
+  using R = synth::BoneRole;
+  switch (r) {
+    case R::kHand: return BodyPart::kHands;
+    case R::kRadius: return BodyPart::kForearms;
+    case R::kHumerus: return BodyPart::kUpperArms;
+    case R::kNeck:
+    case R::kHead: return BodyPart::kHead;
+    case R::kFemur:
+    case R::kTibia:
+    case R::kFoot:
+    case R::kToes: return BodyPart::kLegs;
+    default: return BodyPart::kTrunk;
+  }
+}
+
+float segment_distance(const geometry::Vec3f& p, const geometry::Vec3f& a, const geometry::Vec3f& b) {
+  const geometry::Vec3f ab = b - a;
+  const float len2 = ab.squaredNorm();
+  const float u = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.f, 1.f) : 0.f;
+  return (a + u * ab - p).norm();
+}
+
+}  // namespace
+
+std::vector<BodyPart> label_body_parts(const std::vector<geometry::Vec3f>& points, const body::Skeleton& s,
+                                       const Eigen::VectorXd& theta) {
+  const auto M = body::forward_kinematics(s, theta);
+  const std::vector<synth::RoleOf> roles = synth::bone_roles(s);
+  struct Seg {
+    geometry::Vec3f a, b;
+    BodyPart part;
+  };
+  std::vector<Seg> segs;
+  for (int b = 0; b < s.bone_count(); ++b) {
+    const Eigen::Matrix4d& m = M[static_cast<size_t>(b)];
+    const Eigen::Vector3d tip = (m * s.bones[static_cast<size_t>(b)].tip.homogeneous()).head<3>();
+    segs.push_back({m.topRightCorner<3, 1>().cast<float>(), tip.cast<float>(), part_of_role(roles[static_cast<size_t>(b)].role)});
+  }
+  std::vector<BodyPart> out(points.size(), BodyPart::kTrunk);
+  tt::parallel_for(0, points.size(), [&](size_t i) {
+    float best = std::numeric_limits<float>::max();
+    for (const Seg& g : segs)
+      if (const float d = segment_distance(points[i], g.a, g.b); d < best) {
+        best = d;
+        out[i] = g.part;
+      }
+  });
+  return out;
+}
+
+GroundTruthDistance ground_truth_distance(const geometry::Mesh& gt, const geometry::Mesh& model, const body::Skeleton* skeleton,
+                                          const Eigen::VectorXd* theta, int samples) {
   GroundTruthDistance d;
-  d.gt_to_model = geometry::surface_distance(gt, model, &d.per_gt_vertex);
-  d.model_to_gt = geometry::surface_distance(model, gt);
+  d.gt_to_model_per_vertex = geometry::surface_distance(gt, model, &d.per_gt_vertex);
+  const std::vector<geometry::Vec3f> on_gt = geometry::sample_surface(gt, samples, 1);
+  const std::vector<float> to_model = geometry::point_distances(on_gt, model);
+  d.gt_to_model = geometry::distance_stats(to_model);
+  d.model_to_gt = geometry::distance_stats(geometry::point_distances(geometry::sample_surface(model, samples, 2), gt));
+  if (!skeleton || !theta || on_gt.empty()) return d;
+  const std::vector<BodyPart> part = label_body_parts(on_gt, *skeleton, *theta);
+  std::vector<std::vector<float>> by_part(kBodyPartCount);
+  for (size_t i = 0; i < on_gt.size(); ++i) by_part[static_cast<size_t>(part[i])].push_back(to_model[i]);
+  for (const auto& v : by_part) {
+    GroundTruthDistance::Part p;
+    p.gt_to_model = geometry::distance_stats(v);
+    p.area_share = static_cast<double>(v.size()) / static_cast<double>(on_gt.size());
+    const auto near = std::count_if(v.begin(), v.end(), [](float x) { return x <= kCompleteWithinM; });
+    p.completeness = v.empty() ? 1.0 : static_cast<double>(near) / static_cast<double>(v.size());
+    d.parts.push_back(p);
+  }
   return d;
 }
 
+namespace {
+nlohmann::json stats_mm(const geometry::DistanceStats& s) {
+  return nlohmann::json{{"mean", s.mean * 1000.0}, {"p90", s.p90 * 1000.0}, {"max", s.max * 1000.0}};
+}
+}  // namespace
+
 nlohmann::json distance_json_mm(const GroundTruthDistance& d) {
-  auto j = [](const geometry::DistanceStats& s) {
-    return nlohmann::json{{"mean", s.mean * 1000.0}, {"p90", s.p90 * 1000.0}, {"max", s.max * 1000.0}};
-  };
-  return {{"gt_to_model", j(d.gt_to_model)}, {"model_to_gt", j(d.model_to_gt)}};
+  return {{"gt_to_model", stats_mm(d.gt_to_model)}, {"model_to_gt", stats_mm(d.model_to_gt)},
+          {"gt_to_model_per_vertex", stats_mm(d.gt_to_model_per_vertex)}};
+}
+
+nlohmann::json parts_json_mm(const GroundTruthDistance& d) {
+  if (d.parts.empty()) return nullptr;
+  nlohmann::json j = nlohmann::json::object();
+  for (int k = 0; k < kBodyPartCount; ++k) {
+    const auto& p = d.parts[static_cast<size_t>(k)];
+    nlohmann::json e = stats_mm(p.gt_to_model);
+    e["area_share"] = p.area_share;
+    e["completeness"] = p.completeness;
+    j[body_part_name(static_cast<BodyPart>(k))] = e;
+  }
+  return j;
 }
 
 geometry::Mesh colour_by_distance(const geometry::Mesh& gt, const std::vector<float>& dist, float white_at_m) {

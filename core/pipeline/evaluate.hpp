@@ -18,14 +18,43 @@ namespace tt::pipeline {
 /// |A ∩ B| / |A ∪ B| of two 8-bit masks (non-zero = inside); 1 when both are empty.
 double jaccard(const cv::Mat& a, const cv::Mat& b);
 
-/// Ground-truth distances between the frame-0 ground truth and a model (both in the table frame).
-struct GroundTruthDistance {
-  geometry::DistanceStats gt_to_model, model_to_gt;  // metres
-  std::vector<float> per_gt_vertex;                  // metres, for the coloured PLY
-};
-GroundTruthDistance ground_truth_distance(const geometry::Mesh& gt, const geometry::Mesh& model);
+/// The body parts ground-truth distances are broken down by; every surface point of the ground
+/// truth belongs to the part of its nearest true bone.
+enum class BodyPart { kHands, kForearms, kUpperArms, kHead, kTrunk, kLegs };
+constexpr int kBodyPartCount = 6;
+const char* body_part_name(BodyPart p);
 
+/// The part of each point: its nearest bone segment (joint to tip) of skeleton `s` posed at θ,
+/// by the bone's role (synth::bone_role: hands, forearms = radius, upper arms = humerus, head and
+/// neck, legs = femur to toes, the rest trunk).
+std::vector<BodyPart> label_body_parts(const std::vector<geometry::Vec3f>& points, const body::Skeleton& s,
+                                       const Eigen::VectorXd& theta);
+
+/// Ground-truth distances between the frame-0 ground truth and a model (both in the table frame).
+/// The statistics are area-weighted: taken over points spread uniformly over each surface, so
+/// that finely meshed parts (a body's hands, face) do not outweigh the rest.
+struct GroundTruthDistance {
+  geometry::DistanceStats gt_to_model, model_to_gt;  // metres, area-weighted
+  geometry::DistanceStats gt_to_model_per_vertex;    // metres, over the ground truth's vertices
+  std::vector<float> per_gt_vertex;                  // metres, for the coloured PLY
+  struct Part {
+    geometry::DistanceStats gt_to_model;  // area-weighted over the part's surface
+    double area_share = 0;                // of the whole ground-truth surface
+    double completeness = 0;              // share of the part's surface within kCompleteWithinM of the model
+  };
+  std::vector<Part> parts;  // by BodyPart; empty when no skeleton was given
+};
+constexpr double kCompleteWithinM = 0.01;
+/// `skeleton` and `theta` (the ground truth's own, at the mesh's frame) label the parts; without
+/// them `parts` stays empty.
+GroundTruthDistance ground_truth_distance(const geometry::Mesh& gt, const geometry::Mesh& model,
+                                          const body::Skeleton* skeleton = nullptr,
+                                          const Eigen::VectorXd* theta = nullptr, int samples = 100000);
+
+/// {gt_to_model, model_to_gt, gt_to_model_per_vertex: {mean, p90, max}} in millimetres.
 nlohmann::json distance_json_mm(const GroundTruthDistance& d);
+/// {hands: {mean, p90, max, area_share, completeness}, ...} in millimetres; null without parts.
+nlohmann::json parts_json_mm(const GroundTruthDistance& d);
 
 /// Colours gt vertices by distance: black 0 cm to white 10 cm (paper Fig. 5).
 geometry::Mesh colour_by_distance(const geometry::Mesh& gt, const std::vector<float>& distance_m, float white_at_m = 0.10f);

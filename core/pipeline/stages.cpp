@@ -1,5 +1,7 @@
 #include "core/pipeline/stages.hpp"
 
+#include <optional>
+
 #include "core/body/skeleton.hpp"
 #include "core/geometry/ply_io.hpp"
 #include "core/pipeline/evaluate.hpp"
@@ -50,29 +52,38 @@ json evaluate_models(const capture::Capture& cap, const geometry::Mesh& sfs, con
   if (cap.has_ground_truth() && std::filesystem::exists(cap.root / "ground_truth/mesh_0000.ply")) {
     const geometry::Mesh gt = geometry::read_ply(cap.root / "ground_truth/mesh_0000.ply");
     const geometry::Mesh model0 = body::pose_mesh(refined, poses[0]);
-    const GroundTruthDistance ds = ground_truth_distance(gt, sfs);
-    const GroundTruthDistance dr = ground_truth_distance(gt, model0);
     json g;
-    g["distance_mm"] = {{"sfs", distance_json_mm(ds)}, {"refined", distance_json_mm(dr)}};
-    if (!out_dir.empty()) {
-      geometry::write_ply(out_dir / "distance_to_gt.ply", colour_by_distance(gt, dr.per_gt_vertex));
-      geometry::write_ply(out_dir / "distance_to_gt_sfs.ply", colour_by_distance(gt, ds.per_gt_vertex));
-    }
+    // The truth's own skeleton and poses, when the capture has them (parts, joint errors).
+    std::optional<body::Skeleton> gs;
+    std::vector<Eigen::VectorXd> gp;
     const auto ja = cap.root / "ground_truth/joint_angles.json";
     if (std::filesystem::exists(ja)) {
       const json j = read_json(ja);
       if (j.contains("skeleton") && j.contains("frames")) {
-        const body::Skeleton gs = body::skeleton_from_json(j["skeleton"], ja.string());
-        std::vector<Eigen::VectorXd> gp;
-        for (const auto& f : j["frames"]) gp.push_back(body::pose_from_json(gs, f.contains("pose") ? f["pose"] : f, ja.string()));
-        const auto e = joint_angle_error_deg(refined.skeleton, poses, gs, gp);
-        g["joint_angle_error_deg"] = e ? json(*e) : json(nullptr);
-        if (const auto jp = joint_position_error(refined.skeleton, poses, gs, gp)) {
-          json per_bone = json::object();
-          for (const auto& [name, mm] : jp->motion_per_bone_mm) per_bone[name] = mm;
-          g["joint_position_error_mm"] = {{"mean", jp->mean_mm}, {"motion", jp->motion_mm},
-                                          {"motion_per_bone", per_bone}, {"motion_per_frame", jp->motion_per_frame_mm}};
-        }
+        gs = body::skeleton_from_json(j["skeleton"], ja.string());
+        for (const auto& f : j["frames"]) gp.push_back(body::pose_from_json(*gs, f.contains("pose") ? f["pose"] : f, ja.string()));
+      }
+    }
+    const bool labelled = gs && !gp.empty();
+    const body::Skeleton* gsk = labelled ? &*gs : nullptr;
+    const Eigen::VectorXd* gp0 = labelled ? &gp[0] : nullptr;
+    const GroundTruthDistance ds = ground_truth_distance(gt, sfs, gsk, gp0);
+    const GroundTruthDistance dr = ground_truth_distance(gt, model0, gsk, gp0);
+    g["distance_mm"] = {{"sfs", distance_json_mm(ds)}, {"refined", distance_json_mm(dr)}};
+    g["parts_mm"] = {{"sfs", parts_json_mm(ds)}, {"refined", parts_json_mm(dr)},
+                     {"complete_within_mm", kCompleteWithinM * 1000.0}};
+    if (!out_dir.empty()) {
+      geometry::write_ply(out_dir / "distance_to_gt.ply", colour_by_distance(gt, dr.per_gt_vertex));
+      geometry::write_ply(out_dir / "distance_to_gt_sfs.ply", colour_by_distance(gt, ds.per_gt_vertex));
+    }
+    if (labelled) {
+      const auto e = joint_angle_error_deg(refined.skeleton, poses, *gs, gp);
+      g["joint_angle_error_deg"] = e ? json(*e) : json(nullptr);
+      if (const auto jp = joint_position_error(refined.skeleton, poses, *gs, gp)) {
+        json per_bone = json::object();
+        for (const auto& [name, mm] : jp->motion_per_bone_mm) per_bone[name] = mm;
+        g["joint_position_error_mm"] = {{"mean", jp->mean_mm}, {"motion", jp->motion_mm},
+                                        {"motion_per_bone", per_bone}, {"motion_per_frame", jp->motion_per_frame_mm}};
       }
     }
     out["ground_truth"] = g;
@@ -170,7 +181,9 @@ json evaluate_path(const std::filesystem::path& dir_or_mesh, const std::filesyst
                               {"per_frame", r["heldout_jaccard"]["per_frame"]["refined"]}};
   else
     out["heldout_jaccard"] = r["heldout_jaccard"];
-  if (r.contains("ground_truth")) out["ground_truth"] = {{"distance_mm", r["ground_truth"]["distance_mm"]["refined"]}};
+  if (r.contains("ground_truth"))
+    out["ground_truth"] = {{"distance_mm", r["ground_truth"]["distance_mm"]["refined"]},
+                           {"parts_mm", r["ground_truth"]["parts_mm"]["refined"]}};
   out["model"] = dir_or_mesh.string();
   return out;
 }

@@ -67,3 +67,38 @@ TEST(JointPositionError, AMissedSwingShowsInTheMovingBonesOnly) {
 }
 
 }  // namespace
+
+namespace {
+
+/// Points along a bone of the skeleton posed at θ (joint to tip, a little off the axis).
+std::vector<tt::geometry::Vec3f> along_bone(const Skeleton& s, const Eigen::VectorXd& theta, const std::string& bone) {
+  const auto M = tt::body::forward_kinematics(s, theta);
+  const int b = s.bone_index(bone);
+  EXPECT_GE(b, 0) << bone;
+  std::vector<tt::geometry::Vec3f> out;
+  for (double u : {0.3, 0.5, 0.7}) {
+    const Eigen::Vector3d p = (M[static_cast<size_t>(b)] * (u * s.bones[static_cast<size_t>(b)].tip).homogeneous()).head<3>();
+    out.push_back((p + Eigen::Vector3d(0, 0, 0.005)).cast<float>());
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(GroundTruthParts, PointsTakeThePartOfTheirNearestBone) {
+  using tt::pipeline::BodyPart;
+  // The default skeleton with a hand bone beyond the left wrist (its forearm is a leaf).
+  Skeleton s = tt::body::default_skeleton();
+  const int radius = s.bone_index("radius_l");
+  tt::body::Bone hand{"hand_l", radius, Eigen::Matrix4d::Identity(), {}, 0.35 * s.bones[static_cast<size_t>(radius)].tip};
+  hand.rest_offset.topRightCorner<3, 1>() = s.bones[static_cast<size_t>(radius)].tip;
+  s.bones.push_back(hand);
+  const Eigen::VectorXd theta = s.zero_pose();
+  const std::vector<std::pair<std::string, BodyPart>> expect = {
+      {"hand_l", BodyPart::kHands},    {"radius_r", BodyPart::kForearms}, {"humerus_l", BodyPart::kUpperArms},
+      {"head", BodyPart::kHead},       {"thorax", BodyPart::kTrunk},      {"tibia_r", BodyPart::kLegs}};
+  for (const auto& [bone, part] : expect) {
+    const auto labels = tt::pipeline::label_body_parts(along_bone(s, theta, bone), s, theta);
+    for (BodyPart p : labels) EXPECT_EQ(tt::pipeline::body_part_name(p), std::string(tt::pipeline::body_part_name(part))) << bone;
+  }
+}

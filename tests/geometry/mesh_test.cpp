@@ -80,3 +80,34 @@ TEST(ClosestPoint, DistancesToCube) {
   EXPECT_GT(s.mean, 0.0);
   EXPECT_LE(s.max, 0.1 + 1e-6);
 }
+
+TEST(ClosestPoint, SurfaceSamplesAreUniformByArea) {
+  // A cube whose top face is split into many small triangles: per-vertex statistics are
+  // dominated by the top, area-weighted ones give each face its sixth.
+  Mesh m = cube();
+  const int n = 20;
+  const int base = static_cast<int>(m.vertices.size());
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) m.vertices.emplace_back(static_cast<float>(i) / n, static_cast<float>(j) / n, 1.0f);
+  m.triangles.erase(m.triangles.begin() + 2, m.triangles.begin() + 4);  // the coarse top face
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = base + j * (n + 1) + i;
+      m.triangles.push_back({a, a + 1, a + n + 2});
+      m.triangles.push_back({a, a + n + 2, a + n + 1});
+    }
+  const std::vector<Vec3f> s = sample_surface(m, 60000, 7);
+  ASSERT_EQ(s.size(), 60000u);
+  const auto top = std::count_if(s.begin(), s.end(), [](const Vec3f& p) { return p.z() > 1.0f - 1e-5f; });
+  EXPECT_NEAR(static_cast<double>(top) / 60000.0, 1.0 / 6.0, 0.01);
+  for (const Vec3f& p : s) ASSERT_TRUE((p.array() >= -1e-5f).all() && (p.array() <= 1.0f + 1e-5f).all());
+  EXPECT_EQ(sample_surface(m, 100, 7), sample_surface(m, 100, 7));  // deterministic in the seed
+
+  // Distance of the surface to a plane at z = 0: the area-weighted mean is the cube's mean
+  // height over its surface, 0.5; over the vertices (most on the top) it is near 1.
+  Mesh floor;
+  floor.vertices = {{-5, -5, 0}, {5, -5, 0}, {5, 5, 0}, {-5, 5, 0}};
+  floor.triangles = {{0, 1, 2}, {0, 2, 3}};
+  EXPECT_NEAR(distance_stats(point_distances(s, floor)).mean, 0.5, 0.01);
+  EXPECT_GT(surface_distance(m, floor).mean, 0.9);
+}
