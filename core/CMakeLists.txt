@@ -25,5 +25,5 @@ tt_room(track      DEPS tt_body tt_silhouette tt_render tt_texture)
 tt_room(synth      DEPS tt_body tt_render tt_capture)
 tt_room(refine     DEPS tt_hull tt_body tt_track)
 tt_room(texture    DEPS tt_body tt_capture tt_render)
-tt_room(export     DEPS tt::tinygltf tt_texture tt_body assimp::assimp)  # libtinygltf before assimp: libdraco (assimp) exports an incompatible copy of tinygltf
+tt_room(export     DEPS tt::tinygltf tt_texture tt_body assimp::assimp)
 tt_room(pipeline   DEPS tt_track tt_refine tt_hull tt_synth tt_texture tt_export)

@@ -13,7 +13,6 @@ foreach(d ${_dirs})
     continue()
   endif()
   add_executable(test_${room} ${_src})
-  target_link_libraries(test_${room} PRIVATE TinyGLTF::TinyGLTF)  # before assimp, see app/CMakeLists.txt
   target_include_directories(test_${room} PRIVATE "${PROJECT_SOURCE_DIR}")
   if(TARGET tt_${room} AND NOT room STREQUAL "ui")
     target_link_libraries(test_${room} PRIVATE tt_${room})
