@@ -9,7 +9,8 @@
 namespace tt::synth {
 
 // Implemented in motion_amc.cpp (needs the body room's ASF/AMC reader).
-std::vector<Eigen::VectorXd> amc_motion(const Subject& subject, const fs::path& amc, int frames);
+std::vector<Eigen::VectorXd> amc_motion(const Subject& subject, const fs::path& amc, int frames,
+                                        const MotionAmplitude& amplitude);
 
 MotionSpec parse_motion(const std::string& s) {
   MotionSpec m;
@@ -35,18 +36,71 @@ std::string motion_name(const MotionSpec& m) {
   return "?";
 }
 
-double wobble_amplitude_deg(BoneRole role) {
+bool MotionAmplitude::operator==(const MotionAmplitude& o) const {
+  return back == o.back && neck == o.neck && clavicle == o.clavicle && shoulder == o.shoulder && elbow == o.elbow;
+}
+
+MotionAmplitude default_amplitude(MotionKind kind) {
+  const MotionAmplitude w;
+  switch (kind) {
+    case MotionKind::kStill: return {0, 0, 0, 0, 0};
+    case MotionKind::kPlaid: return {2 * w.back, 2 * w.neck, 2 * w.clavicle, 2 * w.shoulder, 2 * w.elbow};
+    default: return w;
+  }
+}
+
+MotionAmplitude amplitude_of(const MotionSpec& spec) {
+  return spec.amplitude ? *spec.amplitude : default_amplitude(spec.kind);
+}
+
+MotionAmplitude parse_amplitude(const std::string& s, const MotionAmplitude& base) {
+  const std::string expected = " (expected GROUP=DEG[,GROUP=DEG...] with GROUP back, neck, clavicle, shoulder or elbow)";
+  MotionAmplitude a = base;
+  if (s.empty()) input_error("--amplitude: empty" + expected);
+  size_t start = 0;
+  while (start <= s.size()) {
+    const size_t comma = std::min(s.find(',', start), s.size());
+    const std::string part = s.substr(start, comma - start);
+    const size_t eq = part.find('=');
+    if (eq == std::string::npos) input_error("--amplitude: '" + part + "' has no '='" + expected);
+    const std::string key = part.substr(0, eq), value = part.substr(eq + 1);
+    double* slot = key == "back" ? &a.back : key == "neck" ? &a.neck : key == "clavicle" ? &a.clavicle
+                 : key == "shoulder" ? &a.shoulder : key == "elbow" ? &a.elbow : nullptr;
+    if (!slot) input_error("--amplitude: unknown joint group '" + key + "'" + expected);
+    size_t used = 0;
+    double deg = 0;
+    try {
+      deg = std::stod(value, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != value.size() || !std::isfinite(deg))
+      input_error("--amplitude: " + key + "='" + value + "' is not a number of degrees");
+    if (deg < 0 || deg > 90) input_error("--amplitude: " + key + "=" + value + " is outside 0 to 90 degrees");
+    *slot = deg;
+    start = comma + 1;
+  }
+  return a;
+}
+
+nlohmann::json amplitude_to_json(const MotionAmplitude& a) {
+  return {{"back", a.back}, {"neck", a.neck}, {"clavicle", a.clavicle}, {"shoulder", a.shoulder}, {"elbow", a.elbow}};
+}
+
+double amplitude_deg(const MotionAmplitude& a, BoneRole role) {
   switch (role) {
     case BoneRole::kBack:
-    case BoneRole::kThorax: return 4.0;
+    case BoneRole::kThorax: return a.back;
     case BoneRole::kNeck:
-    case BoneRole::kHead: return 8.0;
-    case BoneRole::kClavicle:
-    case BoneRole::kHumerus:
-    case BoneRole::kRadius: return 10.0;
+    case BoneRole::kHead: return a.neck;
+    case BoneRole::kClavicle: return a.clavicle;
+    case BoneRole::kHumerus: return a.shoulder;
+    case BoneRole::kRadius: return a.elbow;
     default: return 0.0;
   }
 }
+
+double wobble_amplitude_deg(BoneRole role) { return amplitude_deg(MotionAmplitude{}, role); }
 
 fs::path asf_for_amc(const fs::path& amc) {
   const fs::path dir = amc.parent_path();
@@ -97,14 +151,14 @@ std::vector<Eigen::VectorXd> make_motion(const Subject& subject, const MotionSpe
   const body::Skeleton& sk = subject.model.skeleton;
   if (frames < 1) input_error("--frames: must be at least 1");
   if (subject.base_pose.size() != sk.dof_count()) input_error(subject.name + ": base pose size differs from the skeleton's");
-  if (spec.kind == MotionKind::kAmc) return amc_motion(subject, spec.amc_file, frames);
+  if (spec.kind == MotionKind::kAmc) return amc_motion(subject, spec.amc_file, frames, amplitude_of(spec));
 
   std::vector<Eigen::VectorXd> out(static_cast<size_t>(frames), subject.base_pose);
   if (spec.kind == MotionKind::kStill) return out;
-  const double gain = spec.kind == MotionKind::kPlaid ? 2.0 : 1.0;
+  const MotionAmplitude amplitude = amplitude_of(spec);
   const std::vector<RoleOf> roles = bone_roles(sk);
   for (int b = 0; b < sk.bone_count(); ++b) {
-    const double amp = gain * wobble_amplitude_deg(roles[b].role);
+    const double amp = amplitude_deg(amplitude, roles[b].role);
     if (amp <= 0) continue;
     const int off = sk.dof_offset(b);
     for (size_t k = 0; k < sk.bones[b].dofs.size(); ++k) {

@@ -1,5 +1,6 @@
 // amc:FILE motions: a real CMU clip retargeted to the subject by bone role and freedom name,
-// centred on its mean pose and scaled down so that no bone moves more than its wobble amplitude.
+// centred on its mean pose and scaled down so that no bone moves more than its amplitude (by
+// default wobble's).
 #include <algorithm>
 #include <cmath>
 
@@ -9,7 +10,8 @@
 
 namespace tt::synth {
 
-std::vector<Eigen::VectorXd> amc_motion(const Subject& subject, const fs::path& amc, int frames) {
+std::vector<Eigen::VectorXd> amc_motion(const Subject& subject, const fs::path& amc, int frames,
+                                        const MotionAmplitude& amplitude) {
   if (!fs::exists(amc)) input_error("--motion amc:" + amc.string() + ": no such file");
   const body::AsfSkeleton asf = body::read_asf(asf_for_amc(amc).string());
   const body::AmcMotion clip = body::read_amc(amc.string(), asf);
@@ -28,7 +30,7 @@ std::vector<Eigen::VectorXd> amc_motion(const Subject& subject, const fs::path& 
   const std::vector<RoleOf> roles = bone_roles(sk), clip_roles = bone_roles(cs);
   for (int b = 0; b < sk.bone_count(); ++b) {
     const RoleOf role = roles[b];
-    const double amp = wobble_amplitude_deg(role.role);
+    const double amp = amplitude_deg(amplitude, role.role);
     if (amp <= 0) continue;
     // Clip bones of the same role and side (CMU has lowerback + upperback, lowerneck + upperneck).
     std::vector<int> sources;

@@ -10,6 +10,7 @@
 #include "core/render/gl_context.hpp"
 #include "core/render/renderer.hpp"
 #include "tests/synth/test_skeleton.hpp"
+#include "tests/test_support.hpp"
 
 namespace tt::test {
 
@@ -23,6 +24,19 @@ double mask_iou(const cv::Mat& a, const cv::Mat& b) {
 const synth::Subject& test_subject() {
   static const synth::Subject s = synth::build_mannequin(small_human_skeleton());
   return s;
+}
+
+std::vector<synth::Subject> subjects_at_hand() {
+  std::vector<synth::Subject> out = {synth::mannequin()};
+  if (fs::exists(shared_data() / "makehuman" / "base.obj"))
+    out.push_back(synth::load_subject(synth::SubjectKind::kMakeHuman, shared_data()));
+  else
+    std::printf("shared data absent: makehuman skipped (set TT_SHARED_DATA)\n");
+  if (fs::exists(shared_data() / "gltf_samples" / "CesiumMan.glb"))
+    out.push_back(synth::load_subject(synth::SubjectKind::kCesiumMan, shared_data()));
+  else
+    std::printf("shared data absent: cesiumman skipped (set TT_SHARED_DATA)\n");
+  return out;
 }
 
 synth::SynthOptions small_options(int frames, int w, int h, synth::MotionKind motion, std::uint64_t seed) {

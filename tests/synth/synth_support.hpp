@@ -20,6 +20,10 @@ double mask_iou(const cv::Mat& a, const cv::Mat& b);
 /// The mannequin on the test skeleton (built once).
 const synth::Subject& test_subject();
 
+/// The bodies to check: the mannequin, and MakeHuman and CesiumMan when the shared data holds
+/// them (each absent one printed as skipped).
+std::vector<synth::Subject> subjects_at_hand();
+
 /// Small, fast options: `frames` frames of w x h.
 synth::SynthOptions small_options(int frames, int w, int h, synth::MotionKind motion, std::uint64_t seed = 7);
 
