@@ -214,7 +214,8 @@ Eigen::VectorXd base_pose(const body::Skeleton& s, const BasePoseOptions& o) {
   for (int side : {1, -1}) {
     const int h = find_bone(s, BoneRole::kHumerus, side);
     if (h < 0 || s.bones[h].tip.norm() < 1e-9) continue;
-    if (arm_down_angle_deg(s, theta, side) < o.arm_down_deg - 2.0) {
+    const double off = arm_down_angle_deg(s, theta, side) - o.arm_down_deg;
+    if (off < -2.0 || (o.exact_arms && off > 2.0)) {
       const auto M = body::forward_kinematics(s, theta);
       Eigen::Vector3d d = tip_of(s, M, h) - joint_of(M, h);
       Eigen::Vector3d out = d - d.dot(axes.up) * axes.up;

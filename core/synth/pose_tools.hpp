@@ -1,7 +1,8 @@
 #pragma once
 // Bone roles (what a bone is, whatever the rig calls it) and the subject's base pose: the
-// A-pose the synthetic subject stands in (arms lowered away from the body, elbows slightly
-// bent, feet on the table), computed for any skeleton with the default skeleton's bones.
+// pose the synthetic subject stands in (by default the A-pose: arms lowered 45° away from the
+// body, elbows slightly bent, feet on the table), computed for any skeleton with the default
+// skeleton's bones.
 #include <optional>
 #include <string>
 #include <vector>
@@ -55,14 +56,16 @@ struct BodyAxes {
 BodyAxes body_axes(const body::Skeleton& s, const Eigen::VectorXd& theta);
 
 struct BasePoseOptions {
-  double arm_down_deg = 45.0;  // upper arms this far below horizontal (A-pose)
+  double arm_down_deg = 45.0;  // upper arms this far below horizontal (45: the A-pose)
   double elbow_deg = 15.0;     // elbow flexion
+  bool exact_arms = false;     // also raise arms that rest lower (else rest poses near an A-pose stay)
 };
 
 /// The A-pose from θ = 0 (clamped to the limits): body::a_pose for rigs with the default
 /// skeleton's names, else each humerus rotated (Gauss-Newton on its rotational freedoms, within
 /// limits) so the upper arm points arm_down_deg below horizontal, outward; arms already lower
-/// are left alone. Then the elbows are bent forward by elbow_deg. Legs and root stay still.
+/// are left alone unless exact_arms. Then the elbows are bent forward by elbow_deg. Legs and
+/// root stay still.
 Eigen::VectorXd base_pose(const body::Skeleton& s, const BasePoseOptions& o = {});
 
 /// Angle in degrees between the upper arm (humerus joint to its tip) and the horizontal plane
