@@ -2,7 +2,8 @@
 // What real rigs add to a clean rendering (`--noise realistic`): silhouette boundaries off by
 // 1–2 px, a few small holes and specks, sensor noise in the colour images, and a calibration
 // that is slightly wrong (0.5 px principal point, 0.2° rotation) while the images keep the
-// true cameras. All draws are deterministic in the seed and independent of thread order.
+// true cameras (generate.cpp adds the table angles' error, 0.15° sigma). All draws are
+// deterministic in the seed and independent of thread order.
 #include <cstdint>
 
 #include <opencv2/core.hpp>
