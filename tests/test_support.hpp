@@ -1,5 +1,9 @@
 #pragma once
 // Helpers shared by the test folders: paths to shared data, temporary folders, output folder.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
@@ -53,5 +57,23 @@ inline fs::path output_dir() {
 }
 
 inline fs::path source_dir() { return TT_SOURCE_DIR; }
+
+/// A run of the built `turntable` executable: exit status and stdout and stderr together.
+struct CliRun {
+  int status = -1;
+  std::string out;
+};
+inline CliRun run_cli(const std::string& args) {
+  const std::string cmd = std::string(TT_TURNTABLE_EXE) + " " + args + " 2>&1";
+  CliRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
 
 }  // namespace tt::test

@@ -16,23 +16,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct SynthRun {
-  int status = -1;
-  std::string out;  // stdout and stderr together
-};
-
-SynthRun synth(const std::string& args) {
-  const std::string cmd = std::string(TT_TURNTABLE_EXE) + " synth " + args + " 2>&1";
-  SynthRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using SynthRun = tt::test::CliRun;
+SynthRun synth(const std::string& args) { return tt::test::run_cli("synth " + args); }
 
 /// Checks a capture folder: capture.json with `frames` frames and cameras L, R, H of w x h, and
 /// an image and a mask of that size for every camera and frame.
