@@ -134,7 +134,10 @@ json run_case(const Case& c, const fs::path& dir, const std::vector<std::string>
   row["gt_mean_mm"] = at(r, {"ground_truth", "distance_mm", "refined", "gt_to_model", "mean"});
   row["gt_p90_mm"] = at(r, {"ground_truth", "distance_mm", "refined", "gt_to_model", "p90"});
   row["gt_per_vertex_mm"] = at(r, {"ground_truth", "distance_mm", "refined", "gt_to_model_per_vertex", "mean"});
-  if (r.contains("ground_truth") && r["ground_truth"].contains("parts_mm")) row["parts"] = r["ground_truth"]["parts_mm"]["refined"];
+  if (r.contains("ground_truth") && r["ground_truth"].contains("parts_mm")) {
+    row["parts"] = r["ground_truth"]["parts_mm"]["refined"];
+    row["parts_sfs"] = r["ground_truth"]["parts_mm"]["sfs"];
+  }
   return row;
 }
 
@@ -164,6 +167,11 @@ void judge(json& row, const json* still_row) {
     }
   row["worst_part"] = worst_part;
   row["worst_part_p90_mm"] = worst;
+  // The same part in the still case's plain SFS: what silhouettes alone reach there (concave
+  // parts such as a face stay above any silhouette method's p90).
+  row["worst_part_ceiling_p90_mm"] = still_row && still_row->contains("parts_sfs") && !worst_part.empty()
+                                         ? at((*still_row)["parts_sfs"], {worst_part.c_str(), "p90"})
+                                         : std::nan("");
   if (worst > 10.0) fails.push_back(worst_part + " p90 > 10 mm");
   row["fails"] = fails;
   row["pass"] = fails.empty();
@@ -171,7 +179,7 @@ void judge(json& row, const json* still_row) {
 
 std::string markdown(const json& suite) {
   std::ostringstream o;
-  o << "| case | SFS | refined | ceiling | GT mean / p90 mm (ceiling) | hands p90 / complete | forearms p90 / complete | worst part p90 | time s | peak MB | pass |\n"
+  o << "| case | SFS | refined | ceiling | GT mean / p90 mm (ceiling) | hands p90 / complete | forearms p90 / complete | worst part p90 (ceiling) | time s | peak MB | pass |\n"
     << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
   for (const json& r : suite["rows"]) {
     auto part = [&](const char* p) {
@@ -183,7 +191,7 @@ std::string markdown(const json& suite) {
       << fmt("%.1f", r.value("gt_mean_mm", std::nan(""))) << " / " << fmt("%.1f", r.value("gt_p90_mm", std::nan("")))
       << " (" << fmt("%.1f", r.value("gt_ceiling_mm", std::nan(""))) << ") | " << part("hands") << " | " << part("forearms")
       << " | " << r.value("worst_part", std::string()) << " " << fmt("%.1f", r.value("worst_part_p90_mm", std::nan("")))
-      << " | " << fmt("%.0f", r.value("seconds", std::nan(""))) << " | " << fmt("%.0f", r.value("peak_mb", std::nan("")))
+      << " (" << fmt("%.1f", r.value("worst_part_ceiling_p90_mm", std::nan(""))) << ") | " << fmt("%.0f", r.value("seconds", std::nan(""))) << " | " << fmt("%.0f", r.value("peak_mb", std::nan("")))
       << " | " << (r.value("pass", false) ? "yes" : "**no**: " + r["fails"].dump()) << " |\n";
   }
   o << "\n" << suite["passed"].get<int>() << " of " << suite["rows"].size() << " cases pass; "
