@@ -83,9 +83,14 @@ std::vector<BodyPart> label_body_parts(const std::vector<geometry::Vec3f>& point
 GroundTruthDistance ground_truth_distance(const geometry::Mesh& gt, const geometry::Mesh& model, const body::Skeleton* skeleton,
                                           const Eigen::VectorXd* theta, int samples) {
   GroundTruthDistance d;
-  d.gt_to_model_per_vertex = geometry::surface_distance(gt, model, &d.per_gt_vertex);
+  // The ground truth's vertices and its surface samples against one tree of the model.
   const std::vector<geometry::Vec3f> on_gt = geometry::sample_surface(gt, samples, 1);
-  const std::vector<float> to_model = geometry::point_distances(on_gt, model);
+  std::vector<geometry::Vec3f> queries = gt.vertices;
+  queries.insert(queries.end(), on_gt.begin(), on_gt.end());
+  std::vector<float> to_model = geometry::point_distances(queries, model);
+  d.per_gt_vertex.assign(to_model.begin(), to_model.begin() + static_cast<long>(gt.vertices.size()));
+  to_model.erase(to_model.begin(), to_model.begin() + static_cast<long>(gt.vertices.size()));
+  d.gt_to_model_per_vertex = geometry::distance_stats(d.per_gt_vertex);
   d.gt_to_model = geometry::distance_stats(to_model);
   d.model_to_gt = geometry::distance_stats(geometry::point_distances(geometry::sample_surface(model, samples, 2), gt));
   if (!skeleton || !theta || on_gt.empty()) return d;

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 
-#include <Eigen/Geometry>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -126,18 +125,6 @@ std::vector<double> table_errors_deg(const SynthOptions& o) {
     for (int t = 0; t < o.frames; ++t)
       e[static_cast<size_t>(t)] = sigma * Rng::stream(o.seed, 5, static_cast<std::uint64_t>(t)).normal();
   return e;
-}
-
-/// The frames as the table really turned: the nominal angle plus each frame's error.
-std::vector<capture::Frame> true_frames(const SynthOptions& o, const std::vector<double>& errors_deg) {
-  std::vector<capture::Frame> frames = turntable_frames(o.frames, o.step_deg);
-  for (int t = 0; t < o.frames; ++t) {
-    const double e = errors_deg[static_cast<size_t>(t)];
-    if (e == 0) continue;
-    frames[static_cast<size_t>(t)].table_to_world.topLeftCorner<3, 3>() =
-        Eigen::AngleAxisd((o.step_deg * t + e) * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  }
-  return frames;
 }
 
 /// The subject in the options' arm pose: itself for the A-pose, else a copy whose base pose has
@@ -309,7 +296,7 @@ SynthResult generate(const SynthOptions& o, const Subject& given, const fs::path
   cap.root = out;
   cap.cameras = layout_cameras(o.layout, swept_space(verts), o.width, o.height);
   const std::vector<double> table_errors = table_errors_deg(o);
-  cap.frames = true_frames(o, table_errors);
+  cap.frames = turntable_frames(o.frames, o.step_deg, table_errors);  // as the table really turned
 
   ctx.report(0.03, "synth", "ground truth");
   const auto t_gt = Clock::now();

@@ -111,13 +111,13 @@ std::vector<capture::Camera> layout_cameras(CameraLayout layout, const AxisCylin
   return cams;
 }
 
-std::vector<capture::Frame> turntable_frames(int frames, double step_deg) {
+std::vector<capture::Frame> turntable_frames(int frames, double step_deg, const std::vector<double>& offset_deg) {
   std::vector<capture::Frame> out;
   for (int t = 0; t < frames; ++t) {
     capture::Frame f;
     f.index = t;
-    f.table_to_world.topLeftCorner<3, 3>() =
-        Eigen::AngleAxisd(step_deg * t * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const double deg = step_deg * t + (offset_deg.empty() ? 0.0 : offset_deg.at(static_cast<size_t>(t)));
+    f.table_to_world.topLeftCorner<3, 3>() = Eigen::AngleAxisd(deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     out.push_back(f);
   }
   return out;

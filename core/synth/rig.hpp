@@ -57,6 +57,7 @@ std::vector<capture::Camera> layout_cameras(CameraLayout layout, const AxisCylin
                                             int height);
 
 /// table_to_world_t = Rz(step_deg * t), t = 0..frames-1.
-std::vector<capture::Frame> turntable_frames(int frames, double step_deg);
+/// With offset_deg (one per frame), frame t turns by step_deg * t + offset_deg[t] instead.
+std::vector<capture::Frame> turntable_frames(int frames, double step_deg, const std::vector<double>& offset_deg = {});
 
 }  // namespace tt::synth
