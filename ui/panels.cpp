@@ -5,6 +5,9 @@
 #include <imgui.h>
 
 #include "core/geometry/ply_io.hpp"
+#include "core/pipeline/reconstruct.hpp"
+#include "core/pipeline/settings.hpp"
+#include "core/util/error.hpp"
 #include "ui/report_series.hpp"
 #include "ui/studio.hpp"
 
@@ -147,25 +150,118 @@ void Studio::draw_skeleton_panel() {
   ImGui::EndDisabled();
 }
 
+// ---------------------------------------------------------------- settings
+namespace {
+/// The studio step that runs a pipeline stage ("track_2" -> "track").
+std::string step_of_stage(const std::string& stage) {
+  if (stage == "silhouettes") return "segment";
+  if (stage == "initial_hull") return "hull";
+  if (stage.rfind("track_", 0) == 0) return "track";
+  if (stage.rfind("refine_", 0) == 0) return "refine";
+  return stage;
+}
+}  // namespace
+
+bool Studio::set_setting(const std::string& name, const std::string& value) {
+  if (!project_ || !cap_) {
+    message("cannot change " + name + ": nothing is open");
+    return false;
+  }
+  const pipeline::SettingDef* d = pipeline::find_setting(name);
+  if (!d) {
+    message("no setting named '" + name + "'");
+    return false;
+  }
+  pipeline::ProjectSettings s = project_->settings;
+  try {
+    pipeline::set_setting_text(s, *d, value, name);
+  } catch (const InputError& e) {
+    message(e.what());
+    return false;
+  }
+  if (pipeline::settings_to_json(s) == pipeline::settings_to_json(project_->settings)) return true;
+  *project_ = pipeline::create_project(project_->root, project_->capture, s);  // rewrites project.json
+  // Every stage of a kind that reads the setting, and all downstream of it, is stale; so is the
+  // full loop.
+  for (const auto& stage : pipeline::stage_names(s)) {
+    const std::string kind = step_of_stage(stage) == "track" || step_of_stage(stage) == "refine" ? step_of_stage(stage) : stage;
+    if (std::find(d->stages.begin(), d->stages.end(), kind) == d->stages.end()) continue;
+    settings_stale_.insert(step_of_stage(stage));
+    for (const auto& x : pipeline::downstream_stages(s, stage)) settings_stale_.insert(step_of_stage(x));
+  }
+  settings_stale_.insert("loop");
+  message("setting " + name + " = " + pipeline::settings_to_json(s)[name].dump() + " saved in project.json");
+  return true;
+}
+
+std::set<std::string> Studio::stale_steps() const {
+  std::set<std::string> out = settings_stale_;
+  for (const auto& step : studio_steps()) {
+    const auto it = step_skeleton_version_.find(step.name);
+    if (step.uses_skeleton && it != step_skeleton_version_.end() && it->second != committed_edits_) out.insert(step.name);
+  }
+  return out;
+}
+
+void Studio::draw_settings_panel() {
+  if (!project_) {
+    ImGui::TextDisabled("no project is open");
+    return;
+  }
+  const nlohmann::json cur = pipeline::settings_to_json(project_->settings);
+  ImGui::BeginDisabled(jobs_.running());
+  for (const auto& d : pipeline::setting_defs()) {
+    const nlohmann::json& v = cur[d.name];
+    ImGui::SetNextItemWidth(120);
+    bool changed = false;
+    std::string text;
+    using K = pipeline::SettingDef::Kind;
+    if (d.kind == K::kBool) {
+      bool b = v.get<bool>();
+      if (ImGui::Checkbox(d.name.c_str(), &b)) changed = true, text = b ? "true" : "false";
+    } else if (d.kind == K::kChoice) {
+      const std::string c = v.get<std::string>();
+      if (ImGui::BeginCombo(d.name.c_str(), c.c_str())) {
+        for (const auto& o : d.choices)
+          if (ImGui::Selectable(o.c_str(), o == c) && o != c) changed = true, text = o;
+        ImGui::EndCombo();
+      }
+    } else if (d.kind == K::kInt) {
+      int x = v.get<int>();
+      if (ImGui::InputInt(d.name.c_str(), &x, 1, 10, ImGuiInputTextFlags_EnterReturnsTrue)) changed = true, text = std::to_string(x);
+    } else {
+      double x = v.get<double>();
+      if (ImGui::InputDouble(d.name.c_str(), &x, 0, 0, "%.4g", ImGuiInputTextFlags_EnterReturnsTrue)) {
+        changed = true;
+        text = nlohmann::json(x).dump();
+      }
+    }
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", d.help.c_str());
+    if (changed) set_setting(d.name, text);
+  }
+  ImGui::EndDisabled();
+}
+
 // ---------------------------------------------------------------- jobs (item 6)
 void Studio::draw_jobs_panel() {
   const JobStatus st = jobs_.status();
   const bool running = st.state == JobState::kRunning;
   int col = 0;
+  const std::set<std::string> stale_now = stale_steps();
   for (const auto& step : studio_steps()) {
     const bool available = step.missing.empty() && step.run;
-    const auto it = step_skeleton_version_.find(step.name);
-    const bool stale = step.uses_skeleton && it != step_skeleton_version_.end() && it->second != committed_edits_;
+    const bool stale = stale_now.count(step.name) > 0;
     std::string label = step.name + (stale ? "*" : "");
     ImGui::BeginDisabled(!available || running || !cap_);
     if (col % 5 != 0) ImGui::SameLine();
     if (ImGui::Button(label.c_str(), ImVec2(ImGui::GetContentRegionAvail().x > 300 ? 72.f : 60.f, 0))) start_job(step.name);
     ImGui::EndDisabled();
     if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
-      ImGui::SetTooltip("%s%s%s", step.label.c_str(), available ? "" : "\n", available ? (stale ? "\nstale: the skeleton changed since it ran" : "")
+      ImGui::SetTooltip("%s%s%s", step.label.c_str(), available ? "" : "\n", available ? (stale ? "\nstale: the skeleton or a setting it reads changed since it ran" : "")
                                                                                       : step.missing.c_str());
     ++col;
   }
+  if (ImGui::CollapsingHeader("Settings (project.json)")) draw_settings_panel();
   ImGui::Separator();
   if (st.state == JobState::kIdle) {
     ImGui::TextDisabled("no job has run yet");

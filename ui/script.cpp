@@ -31,6 +31,7 @@ const std::map<std::string, std::pair<int, int>>& arity() {
       {"wait_ms", {1, 1}},       {"wait_frames", {1, 1}},  {"wait_job", {0, 1}},
       {"cancel_job", {0, 0}},    {"assert_job_stopped_within_ms", {1, 1}},
       {"assert_job_state", {1, 1}}, {"screenshot", {1, 1}}, {"print_joint", {1, 1}},
+      {"set_setting", {2, 2}},   {"print_stale", {0, 0}},
       {"print_frame_times", {0, 0}}, {"reset_frame_times", {0, 0}}, {"quit", {0, 0}}};
   return a;
 }
@@ -351,6 +352,22 @@ bool ScriptRunner::before_frame() {
       want_capture_ = true;
       next();
       return true;
+    }
+    if (n == "set_setting") {
+      if (!studio_.set_setting(c.args[0], c.args[1])) {
+        fail(studio_.messages().empty() ? "cannot set " + c.args[0] : studio_.messages().back());
+        return false;
+      }
+      out_ << "setting " << c.args[0] << " " << c.args[1] << std::endl;
+      next();
+      continue;
+    }
+    if (n == "print_stale") {
+      out_ << "stale";
+      for (const auto& s : studio_.stale_steps()) out_ << " " << s;
+      out_ << std::endl;
+      next();
+      continue;
     }
     if (n == "print_joint") {
       const auto& ed = studio_.editor();

@@ -253,7 +253,11 @@ void Studio::take_snapshots() {
     if (last_job_state_ == JobState::kRunning) {
       if (st.state == JobState::kFailed) message("job " + st.name + " failed: " + st.error);
       else message("job " + st.name + " " + job_state_name(st.state));
-      if (st.state == JobState::kDone) step_skeleton_version_[st.name] = committed_edits_;
+      if (st.state == JobState::kDone) {
+        step_skeleton_version_[st.name] = committed_edits_;
+        if (st.name == "loop") settings_stale_.clear();
+        else settings_stale_.erase(st.name);
+      }
       if (job_out_ && job_out_->project_changed) reload_outputs();
     }
     last_job_state_ = st.state;
@@ -274,6 +278,7 @@ bool Studio::start_job(const std::string& name) {
     message("cannot run " + name + ": nothing is open");
     return false;
   }
+  take_snapshots();  // a job that ended since the last frame is taken in (outputs, staleness) first
   JobInputs in;
   in.capture = cap_;
   in.project = *project_;

@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -78,6 +79,12 @@ class Studio {
   int selected_bone() const { return selected_bone_; }
   SkeletonEditor& editor() { return editor_; }
   JobRunner& jobs() { return jobs_; }
+  /// Changes one of the project's settings (pipeline/settings.hpp) from text, saves project.json
+  /// and marks the steps that read it, and those downstream, stale; false (with a message) for an
+  /// unknown setting or an invalid value.
+  bool set_setting(const std::string& name, const std::string& value);
+  /// Steps whose results predate a change of the skeleton or of a setting they read.
+  std::set<std::string> stale_steps() const;
   /// Starts a step of studio_steps(); false with an error shown when it cannot start.
   bool start_job(const std::string& name);
   const std::vector<std::string>& messages() const { return messages_; }
@@ -132,6 +139,7 @@ class Studio {
   void draw_scrubber();
   void draw_skeleton_panel();
   void draw_jobs_panel();
+  void draw_settings_panel();
   void draw_plots_panel();
   void draw_summary_panel();
   void draw_export_dialog();
@@ -164,6 +172,7 @@ class Studio {
   std::shared_ptr<const std::vector<Eigen::VectorXd>> live_poses_;
   std::map<std::string, unsigned long> step_skeleton_version_;  // committed edits when each step last ran
   unsigned long committed_edits_ = 0;
+  std::set<std::string> settings_stale_;  // steps made stale by a settings change since they ran
   JobState last_job_state_ = JobState::kIdle;
   // views
   ImageCache cache_;

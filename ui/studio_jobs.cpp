@@ -58,7 +58,8 @@ void track_step(const JobContext& ctx, const JobInputs& in, JobOutputs& out) {
   else if (in.skeleton && in.skeleton->pose.size() == in.model->skeleton.dof_count()) init = {in.skeleton->pose};
   else init = {in.model->skeleton.zero_pose()};
   track::TrackOptions opt;
-  opt.optimizer = track::parse_optimizer(in.project.settings.optimizer);
+  opt.optimizer = in.project.settings.optimizer;
+  opt.backend = in.project.settings.backend;
   const track::TrackResult r = track::track(*in.model, input, init, opt, ctx);
   out.poses.publish(std::make_shared<const std::vector<Eigen::VectorXd>>(r.poses));
   if (!in.model_dir.empty()) {
@@ -91,19 +92,43 @@ void export_step(const JobContext& ctx, const JobInputs& in, JobOutputs& out) {
   out.project_changed = true;
 }
 
+// One stage of the pipeline alone (pipeline::reconstruct with until = force = the stage): the
+// stages before it are reused from the project folder (or run when stale), the ones after it are
+// left as they are. `last_refine` names the last iteration's refinement, whatever the count.
+std::function<void(const JobContext&, const JobInputs&, JobOutputs&)> stage_step(const std::string& stage, bool last_refine = false) {
+  return [stage, last_refine](const JobContext& ctx, const JobInputs& in, JobOutputs& out) {
+    pipeline::ReconstructOptions opt;
+    opt.settings = in.project.settings;
+    opt.settings.texture_size = in.texture_size;
+    const std::string name = last_refine ? "refine_" + std::to_string(std::max(1, opt.settings.iterations)) : stage;
+    if (last_refine && opt.settings.iterations < 1) input_error("refine needs at least one iteration (settings: iterations)");
+    opt.until = name;
+    opt.force = {name};
+    const auto skel = in.project.path("skeleton.json");
+    if (std::filesystem::exists(skel) && pipeline::load_placed_skeleton(skel).source == "edited") opt.skeleton_file = skel;
+    out.project_changed = true;
+    pipeline::reconstruct(in.project, opt, ctx, [&out](const pipeline::PipelineSnapshot& s) {
+      if (s.model) out.model.publish(s.model);
+      if (s.poses) out.poses.publish(s.poses);
+    });
+  };
+}
+
 std::vector<StepDef> make_steps() {
   std::vector<StepDef> s;
   s.push_back({"check", "Check capture images", "", check_capture, false});
-  const char* pending = "not available alone yet (the pipeline's per-step API is pending; run the full loop)";
-  s.push_back({"segment", "Segment silhouettes", pending, nullptr, false});
-  s.push_back({"hull", "Initial hull", pending, nullptr, false});
+  s.push_back({"segment", "Silhouettes (the capture's masks, or segmented)", "", stage_step("silhouettes"), false});
+  s.push_back({"sfs", "Plain SFS (the evaluation's baseline)", "", stage_step("sfs"), false});
+  s.push_back({"hull", "Initial hull (grown silhouettes over a window of frames)", "", stage_step("initial_hull"), false});
   s.push_back({"fit", "Fit skeleton to the initial hull (automatic guess)", "", fit_step, false});
-  s.push_back({"skin", "Skin", pending, nullptr, true});
+  s.push_back({"skin", "Skin the initial hull (bone heat)", "", stage_step("skin"), true});
   s.push_back({"track", "Track the current model (Eq. 3)", "", track_step, true});
-  s.push_back({"refine", "Refine", pending, nullptr, true});
+  s.push_back({"refine", "Refine: the last iteration's per-bone hulls (Eq. 7)", "", stage_step("", true), true});
+  s.push_back({"final", "Final fits and tracking passes", "", stage_step("final"), true});
   s.push_back({"loop", "Full loop: hull, fit, skin, track and refine, texture, export, report", "", loop_step, true});
-  s.push_back({"texture", "Texture", pending, nullptr, true});
-  s.push_back({"export", "Texture and export model.glb", "", export_step, true});
+  s.push_back({"texture", "Texture and export model.glb of the final model", "", stage_step("texture"), true});
+  s.push_back({"export", "Texture and export model.glb of the current model and poses", "", export_step, true});
+  s.push_back({"evaluate", "Evaluate: held-out Jaccard, ground truth, report.json", "", stage_step("evaluate"), true});
   return s;
 }
 

@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/geometry/ply_io.hpp"
+#include "core/pipeline/settings.hpp"
 #include "core/util/error.hpp"
 #include "core/util/file_io.hpp"
 
@@ -19,32 +20,7 @@ fs::path Project::iteration_dir(int k) const {
   return root / buf;
 }
 
-namespace {
-json settings_json(const ProjectSettings& s) {
-  return {{"iterations", s.iterations}, {"optimizer", s.optimizer}, {"voxel_mm", s.voxel_mm},
-          {"grow_px", s.grow_px}, {"texture_size", s.texture_size}, {"model_triangles", s.model_triangles}, {"init_span_deg", s.init_span_deg}, {"init_coverage", s.init_coverage}, {"refine_grow_px", s.refine_grow_px}, {"first_track_grown", s.first_track_grown}, {"outlier_views", s.outlier_views}, {"fit_cycles", s.fit_cycles}, {"fit_weights", s.fit_weights}, {"fit_joints", s.fit_joints}, {"skinned_carve_px", s.skinned_carve_px}, {"photo_weight", s.photo_weight}};
-}
-ProjectSettings settings_from(const json& j) {
-  ProjectSettings s;
-  s.iterations = j.value("iterations", s.iterations);
-  s.optimizer = j.value("optimizer", s.optimizer);
-  s.voxel_mm = j.value("voxel_mm", s.voxel_mm);
-  s.grow_px = j.value("grow_px", s.grow_px);
-  s.texture_size = j.value("texture_size", s.texture_size);
-  s.model_triangles = j.value("model_triangles", s.model_triangles);
-  s.init_span_deg = j.value("init_span_deg", s.init_span_deg);
-  s.init_coverage = j.value("init_coverage", s.init_coverage);
-  s.refine_grow_px = j.value("refine_grow_px", s.refine_grow_px);
-  s.first_track_grown = j.value("first_track_grown", s.first_track_grown);
-  s.outlier_views = j.value("outlier_views", s.outlier_views);
-  s.fit_cycles = j.value("fit_cycles", s.fit_cycles);
-  s.photo_weight = j.value("photo_weight", s.photo_weight);
-  s.skinned_carve_px = j.value("skinned_carve_px", s.skinned_carve_px);
-  s.fit_weights = j.value("fit_weights", s.fit_weights);
-  s.fit_joints = j.value("fit_joints", s.fit_joints);
-  return s;
-}
-}  // namespace
+
 
 Project create_project(const fs::path& root, const fs::path& capture, const ProjectSettings& settings) {
   Project p;
@@ -55,7 +31,7 @@ Project create_project(const fs::path& root, const fs::path& capture, const Proj
   write_json_atomic(p.root / "project.json", {{"format", "turntable-project"},
                                               {"version", 1},
                                               {"capture", p.capture.string()},
-                                              {"settings", settings_json(settings)}});
+                                              {"settings", settings_to_json(settings)}});
   return p;
 }
 
@@ -76,7 +52,7 @@ Project open_project(const fs::path& root) {
   p.root = fs::absolute(root);
   p.capture = j["capture"].get<std::string>();
   if (p.capture.is_relative()) p.capture = p.root / p.capture;
-  p.settings = settings_from(j.value("settings", json::object()));
+  p.settings = settings_from_json(j.value("settings", json::object()), f.string());
   return p;
 }
 

@@ -26,66 +26,33 @@
 
 #include "core/body/skinning.hpp"
 #include "core/texture/uv_atlas.hpp"
+#include "core/track/tracker.hpp"
 
 namespace tt::pipeline {
 
 namespace fs = std::filesystem;
 
+/// The reconstruction's settings. Their names, ranges, help and the stages that read them are
+/// declared in settings.hpp (setting_defs()); the defaults are here. Why each exists and what it
+/// measured: docs/method.md.
 struct ProjectSettings {
-  int iterations = 4;
-  std::string optimizer = "fast";  // fast | powell
-  double voxel_mm = 5.0;
-  int grow_px = 6;
+  int iterations = 4;                                  // tracking/refinement iterations
+  track::Optimizer optimizer = track::Optimizer::kFast;
+  track::RenderBackend backend = track::RenderBackend::kCpu;  // silhouette renderer for tracking
+  double voxel_mm = 5.0;                               // hull voxel size
+  int grow_px = 6;                                     // silhouette growth of the initial hull
   int texture_size = 1024;
-  /// The initial hull uses the frames from frame 0 on while the table has turned at most this
-  /// much (degrees): few enough that the subject's small motion does not carve its limbs away,
-  /// many enough that the views surround it. 360 or more: every frame (the paper's choice)...
-  double init_span_deg = 90;
-  /// ... unless a wider window (360, then 180 degrees) gives a rigid hull that covers at least
-  /// this share of its frames' silhouette pixels (the subject kept still enough there).
-  double init_coverage = 0.985;
-  /// Where the subject moved (the initial hull needed a narrower window of frames), refinement
-  /// carves with silhouettes grown by this much at the first iteration, shrinking linearly to
-  /// none at the last.
-  double refine_grow_px = 3;
-  /// The first tracking (the initial model: the hull of silhouettes grown by grow_px) runs
-  /// against the silhouettes grown by as much only. Tracked against the exact silhouettes, the
-  /// fat model pulls the poses away from the truth where it sticks out (with the true skeleton
-  /// and pose placed, 7.9 degrees off on average after the first tracking on wobble, 2.5 with
-  /// a grown pass), and later iterations do not recover. false = the exact silhouettes only
-  /// (the paper's).
-  bool first_track_grown = true;
-  /// Refinement: a point stays in a bone's hull when at most this many of the bone's views
-  /// (frames x cameras) see it outside their silhouette, so a frame whose tracked pose is a
-  /// little off does not carve the bone (refine::RefineOptions::outlier_views).
-  int outlier_views = 2;
-  /// Silhouette fit (refine::fit_to_silhouettes): after each refinement the rest shape is
-  /// fitted to every silhouette at the tracked poses, and after the last one this many cycles of
-  /// (fit, full-resolution tracking pass) fit shape and poses alternately. 0 = neither (the
-  /// paper's method as it is).
-  int fit_cycles = 5;
-  /// The final fits (fit_cycles) fit the skinning weights too (refine::SilhouetteFitOptions::
-  /// fit_weights): bone heat blends a joint by distance along the surface, not the way the
-  /// subject's shoulders, hips and neck fold, and where the bones turned against each other the
-  /// silhouettes say how it does. false = the rest shape only.
-  bool fit_weights = true;
-  /// The final fits move the skeleton's joints too (refine::SilhouetteFitOptions::fit_joints):
-  /// the skeleton fitted to the initial hull turns the limbs about pivots a little off the
-  /// subject's. false = the fitted skeleton as it is.
-  bool fit_joints = true;
-  /// Appearance term of the final step's tracking passes (track::FastOptions::photo_weight,
-  /// fast optimiser only; not in the paper, whose Sec. 5 names texture consistency as the
-  /// missing cue): every model vertex seen in two consecutive frames of a camera should show
-  /// the same band-passed image value there. Pins the twists of spine, arms and head that two
-  /// silhouettes 90° apart hardly see. 0 = off (silhouettes only).
-  double photo_weight = 2.0;
-  /// Skinned carving of the last refinement (refine::skinned_carve): a point of the union of
-  /// bone hulls is removed when, posed by Eq. 2 with the weights of the nearest model vertex at
-  /// the tracked poses, it falls more than this many pixels outside a silhouette (the union
-  /// keeps volume no single rigid bone's views could carve where bones blend, e.g. in front of
-  /// a shoulder). 0 = off (the paper's union as it is).
-  double skinned_carve_px = 1.0;
-  int model_triangles = 40000;  // hull meshes are simplified (QEM) to this many triangles before skinning; 0 = keep
+  double init_span_deg = 90;      // the initial hull's narrowest window of frames (turn, degrees)
+  double init_coverage = 0.985;   // a wider window is taken when its rigid hull covers this much
+  double refine_grow_px = 3;      // growth of the first refinement's silhouettes where the subject moved
+  bool first_track_grown = true;  // the first tracking against silhouettes grown like the hull's
+  int outlier_views = 2;          // views of a bone a refined point may fall outside of
+  int fit_cycles = 5;             // final (silhouette fit, tracking pass) cycles; 0 = no fits at all
+  bool fit_weights = true;        // the final fits fit the skinning weights too
+  bool fit_joints = true;         // the final fits move the joints too
+  double photo_weight = 2.0;      // appearance term of the final tracking passes; 0 = off
+  double skinned_carve_px = 1.0;  // the last refinement's skinned carving tolerance; 0 = off
+  int model_triangles = 40000;    // hull meshes are simplified to this many triangles; 0 = keep
 };
 
 struct Project {

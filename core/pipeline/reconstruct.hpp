@@ -6,6 +6,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -19,8 +20,11 @@ struct ReconstructOptions {
   ProjectSettings settings;
   std::optional<std::filesystem::path> skeleton_file;  // a placed skeleton (as the studio saves it)
   bool texture = true;   // bake a texture and write model.glb
-  bool reuse = true;     // reuse finished steps whose inputs are unchanged
-  std::string backend = "cpu";  // silhouette renderer for tracking: cpu | gl
+  bool reuse = true;     // reuse finished stages whose key is unchanged
+  /// Stop after this stage (stage_names()); empty: run every stage. With `force` holding the
+  /// same name, that stage alone is run again (its inputs reused or, when stale, rerun first).
+  std::string until;
+  std::set<std::string> force;  // stages recomputed even when their key is unchanged
 };
 
 /// Snapshots published while the pipeline runs (for the studio: the pose updates as it tracks).
@@ -33,7 +37,9 @@ struct PipelineSnapshot {
 using SnapshotFn = std::function<void(const PipelineSnapshot&)>;
 
 /// Runs the pipeline for the project's capture, writing every artefact into the project
-/// folder; returns report.json's content. Cancellation throws tt::Cancelled (finished steps stay
+/// folder; returns report.json's content (with options.until before the last stage: {"stage",
+/// "ran", "reused"}, and report.json is left as it was). tt::InputError for invalid settings or
+/// an unknown stage name. Cancellation throws tt::Cancelled (finished steps stay
 /// saved and are reused next time).
 nlohmann::json reconstruct(const Project& project, const ReconstructOptions& options, const JobContext& ctx,
                            const SnapshotFn& on_snapshot = {});
@@ -43,8 +49,11 @@ nlohmann::json reconstruct(const Project& project, const ReconstructOptions& opt
 nlohmann::json evaluate_path(const std::filesystem::path& dir_or_mesh, const std::filesystem::path& capture,
                              const JobContext& ctx);
 
-/// Steps that a studio job can run alone (each loads its inputs from the project folder).
-enum class Step { kSegment, kInitialHull, kFit, kSkin, kTrack, kRefine, kLoop, kTexture, kExport };
-const char* step_name(Step s);
+/// The stages of a reconstruction with these settings, in order: silhouettes, sfs,
+/// initial_hull, fit, skin, track_1, refine_1, ... track_N, refine_N, final, texture, evaluate
+/// (method_stages.hpp says what each does).
+std::vector<std::string> stage_names(const ProjectSettings& s);
+/// The stages a stage's result feeds, directly or not, in order (what becomes stale when it changes).
+std::vector<std::string> downstream_stages(const ProjectSettings& s, const std::string& stage);
 
 }  // namespace tt::pipeline

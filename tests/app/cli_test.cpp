@@ -121,7 +121,7 @@ TEST(Cli, ReconstructEndToEndOnSmallCapture) {
   ASSERT_EQ(again.status, 0) << again.out;
   const auto rep2 = nlohmann::json::parse(again.out.substr(again.out.find('{')));
   const auto reused = rep2["reused_steps"].get<std::vector<std::string>>();
-  for (const char* step : {"sfs", "initial_hull", "fit", "skin", "iter_1", "final_track"})
+  for (const char* step : {"sfs", "initial_hull", "fit", "skin", "track_1", "refine_1", "final", "texture"})
     EXPECT_NE(std::find(reused.begin(), reused.end(), step), reused.end()) << step;
   // eval on the project and on a mesh
   const CliRun ev = run("eval " + proj.string() + " " + cap.string());
@@ -139,7 +139,10 @@ TEST(Cli, ReconstructEndToEndOnSmallCapture) {
   const auto reused3 = rep3["reused_steps"].get<std::vector<std::string>>();
   for (const char* step : {"sfs", "initial_hull", "fit", "skin"})
     EXPECT_NE(std::find(reused3.begin(), reused3.end(), step), reused3.end()) << step;
-  EXPECT_EQ(std::find(reused3.begin(), reused3.end(), "iter_1"), reused3.end());
+  // outlier_views and fit_cycles are read by the refinements (and fit_cycles by the final step),
+  // not by the tracking: the first tracking is reused.
+  EXPECT_NE(std::find(reused3.begin(), reused3.end(), "track_1"), reused3.end());
+  EXPECT_EQ(std::find(reused3.begin(), reused3.end(), "refine_1"), reused3.end());
   std::ifstream pj(proj / "project.json");
   const auto settings = nlohmann::json::parse(pj)["settings"];
   EXPECT_EQ(settings["outlier_views"], 0) << settings.dump();
@@ -195,7 +198,7 @@ TEST(Cli, InitialHullWindowFollowsTheSubjectsMotion) {
   const auto x = nlohmann::json::parse(r.out.substr(r.out.find('{')));
   const auto reused = x["reused_steps"].get<std::vector<std::string>>();
   EXPECT_NE(std::find(reused.begin(), reused.end(), "skin"), reused.end()) << x["reused_steps"].dump();
-  EXPECT_EQ(std::find(reused.begin(), reused.end(), "iter_1"), reused.end()) << x["reused_steps"].dump();
+  EXPECT_EQ(std::find(reused.begin(), reused.end(), "track_1"), reused.end()) << x["reused_steps"].dump();
   EXPECT_EQ(x["timing_s"]["iterations"][0]["track_silhouettes"], "exact") << x["timing_s"].dump();
   EXPECT_EQ(x["energy"]["initial"], a["energy"]["initial"]);
   std::printf("initial hull: still subject coverage %.4f (every frame); wobble (12 frames) forced to every frame: %s\n",

@@ -113,7 +113,7 @@ DemoPaths make_demo(const fs::path& dir, int frames, int width, int height, cons
   }
   const fs::path pd = pipeline::default_project_dir(out.capture);
   pipeline::ProjectSettings settings;
-  settings.optimizer = optimizer;
+  settings.optimizer = track::parse_optimizer(optimizer);
   const pipeline::Project proj = pipeline::create_project(pd, out.capture, settings);
   out.project = proj.root;
   pipeline::save_skinned_model(proj.path("final"), fig);

@@ -135,4 +135,40 @@ TEST(StudioJobs, TrackWhileDrawingThenCancel) {
   EXPECT_NE(r.out.find("p95"), std::string::npos);
 }
 
+// Every pipeline step runs alone from the studio on the demo project (each reuses what the
+// previous one left in the project folder); a settings change is saved in project.json and
+// marks the steps that read it, and those after them, stale until they run again.
+TEST(StudioJobs, EveryStepRunsAloneAndASettingMarksItsStepsStale) {
+  tt::test::TempDir dir;
+  setenv("XDG_CONFIG_HOME", (dir / "config").c_str(), 1);
+  const auto demo = tt::test::make_demo(dir.path());
+  auto host = tt::ui::create_headless_host(960, 640);
+  tt::ui::Studio studio(*host);
+  std::string script = "open " + demo.project.string() + "\n"
+                       "set_setting iterations 1\n"
+                       "set_setting voxel_mm 12\n"
+                       "set_setting fit_cycles 1\n";
+  for (const char* step : {"segment", "sfs", "hull", "fit", "skin", "refine", "final", "texture", "evaluate"})
+    script += std::string("start_job ") + step + "\nwait_job 120000\nassert_job_state done\n";
+  script += "print_stale\nset_setting outlier_views 1\nprint_stale\nset_setting photo_weight -1\n";
+  const ScriptRun r = run_script(studio, *host, script);
+  std::cout << r.out;
+  // The last line fails: a negative weight is out of its range, and says so.
+  ASSERT_TRUE(r.failed) << r.out;
+  EXPECT_NE(r.error.find("photo_weight"), std::string::npos) << r.error;
+  const std::string out = r.out;
+  const size_t first = out.find("stale"), second = out.find("stale", first + 5);
+  ASSERT_NE(second, std::string::npos) << out;
+  const std::string after = out.substr(second, out.find('\n', second) - second);
+  for (const char* s : {"refine", "final", "texture", "evaluate", "loop"}) EXPECT_NE(after.find(s), std::string::npos) << after;
+  for (const char* s : {"segment", "sfs", "hull", "skin"}) EXPECT_EQ(after.find(std::string(" ") + s), std::string::npos) << after;
+  // Saved where the command line and the next studio session read it.
+  const auto reopened = tt::pipeline::open_project(demo.project);
+  EXPECT_EQ(reopened.settings.outlier_views, 1);
+  EXPECT_EQ(reopened.settings.iterations, 1);
+  for (const char* f : {"sfs_hull.ply", "initial_hull.ply", "iter_00/rest.ply", "iter_01/rest.ply", "final/poses.json",
+                        "model.glb", "report.json"})
+    EXPECT_TRUE(fs::exists(demo.project / f)) << f;
+}
+
 }  // namespace

@@ -1,0 +1,94 @@
+#pragma once
+// The stages of the method, which reconstruct() (reconstruct.hpp) runs in order. Each stage
+// reads what earlier stages left in the run's state and the settings that setting_defs() lists
+// for its kind, writes its outputs into the project folder and the state, and is reused (its
+// outputs loaded) when its key matches the one in steps.json (stage_log.hpp).
+//
+//   silhouettes   the capture's masks (segmented when it has none)       always run
+//   sfs           plain SFS of every frame (the evaluation's baseline)   sfs_hull.ply
+//   initial_hull  hull of grown silhouettes over a window of frames      initial_hull.{ply,json}
+//   fit           skeleton placed on the initial hull (or the operator's) skeleton.json
+//   skin          bone heat in the fitted pose, rest vertices (Eq. 2)    iter_00/
+//   track_k       tracking of iteration k (Eq. 3-6)                      iter_0k/poses.json, energy.json
+//   refine_k      per-bone hulls (Eq. 7), skinned again                  iter_0k/mesh.ply, rest.ply, ...
+//   final         silhouette fits and tracking passes of the final model final/
+//   texture       texture bake and glTF export                           model.glb
+//   evaluate      held-out Jaccard and ground truth                      report.json (always run)
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/capture/capture.hpp"
+#include "core/hull/visual_hull.hpp"
+#include "core/pipeline/reconstruct.hpp"
+#include "core/pipeline/stage_log.hpp"
+#include "core/silhouette/capture_silhouettes.hpp"
+#include "core/track/tracker.hpp"
+
+namespace tt::pipeline {
+
+/// What the stages of one reconstruction share.
+struct RunState {
+  RunState(const Project& p, const ReconstructOptions& o, const JobContext& c, const SnapshotFn& s);
+
+  const Project& project;
+  const ReconstructOptions& options;
+  const ProjectSettings& S;
+  const JobContext& ctx;
+  const SnapshotFn& on_snapshot;
+  capture::Capture cap;
+  std::vector<int> recon;  // reconstruct cameras
+  int T = 0;               // frames
+  StageLog log;
+  std::map<std::string, std::string> keys;  // each finished stage's key
+  nlohmann::json report = nlohmann::json::object(), timing = nlohmann::json::object();
+  std::vector<nlohmann::json> iteration_timing;  // per iteration: track and refine figures
+
+  silhouette::SilhouetteSet sils;
+  hull::Options hopt;
+  geometry::Mesh sfs, initial;
+  bool moved = false;  // the rigid hull of every frame did not explain the silhouettes
+  PlacedSkeleton placed;
+  body::SkinnedModel model;
+  std::vector<Eigen::VectorXd> poses;
+  track::TrackInput tin;
+  track::TrackOptions topt;
+  std::optional<track::EnergyTerms> initial_energy;  // the placed poses' (first tracking)
+  nlohmann::json initial_energy_cached, per_iteration = nlohmann::json::array();
+  nlohmann::json final_energy, fit_cycles = nlohmann::json::array(), restarts = nlohmann::json::array(), appearance;
+  std::vector<double> sil_per_frame;  // E_sil of each frame, final model at its final poses
+
+  /// The silhouettes grown by grow_px (initial hull, first tracking), made on first use.
+  const silhouette::SilhouetteSet& grown();
+  void snapshot(const std::string& phase, int iteration) const;
+  /// Runs a stage: when its key (kind, options, the keys of the stages named in inputs) is
+  /// recorded and its outputs exist, load(); else compute() and record the key.
+  void stage(const std::string& name, const std::string& kind, const nlohmann::json& options,
+             const std::vector<std::string>& inputs, const std::vector<std::filesystem::path>& outputs,
+             const std::function<void()>& load, const std::function<void()>& compute);
+
+ private:
+  std::optional<silhouette::SilhouetteSet> grown_;
+};
+
+void stage_silhouettes(RunState& r);
+void stage_sfs(RunState& r);
+void stage_initial_hull(RunState& r);
+void stage_fit(RunState& r);
+void stage_skin(RunState& r);
+void stage_track(RunState& r, int k);
+void stage_refine(RunState& r, int k);
+void stage_final(RunState& r);
+void stage_texture(RunState& r);
+void stage_evaluate(RunState& r);
+
+/// The skinned model of a posed hull: simplified, bone heat in the pose theta, rest vertices by
+/// the inverse of Eq. 2; *warnings gets bone heat's report when given.
+body::SkinnedModel skin_posed_hull(const RunState& r, const geometry::Mesh& posed_hull, const Eigen::VectorXd& theta,
+                                   nlohmann::json* warnings);
+
+}  // namespace tt::pipeline

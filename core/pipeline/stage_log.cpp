@@ -1,0 +1,46 @@
+#include "core/pipeline/stage_log.hpp"
+
+#include <cstdint>
+#include <cstdio>
+
+#include "core/util/file_io.hpp"
+
+namespace tt::pipeline {
+
+std::string hash_text(const std::string& s) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ULL;
+  char b[20];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+  return b;
+}
+
+std::string stage_key(const std::string& kind, const nlohmann::json& options, const std::vector<std::string>& input_keys) {
+  std::string s = kind + "\n" + options.dump();
+  for (const auto& k : input_keys) s += "\n" + k;
+  return hash_text(s);
+}
+
+StageLog::StageLog(std::filesystem::path file, bool reuse, std::set<std::string> force)
+    : file_(std::move(file)), reuse_(reuse), force_(std::move(force)) {
+  if (std::filesystem::exists(file_)) {
+    const nlohmann::json j = read_json(file_);
+    if (j.is_object()) j_ = j;
+  }
+}
+
+bool StageLog::fresh(const std::string& stage, const std::string& key, const std::vector<std::filesystem::path>& outputs) {
+  if (!reuse_ || force_.count(stage) || j_.value(stage, "") != key) return false;
+  for (const auto& p : outputs)
+    if (!std::filesystem::exists(p)) return false;
+  reused_.push_back(stage);
+  return true;
+}
+
+void StageLog::done(const std::string& stage, const std::string& key) {
+  j_[stage] = key;
+  ran_.push_back(stage);
+  write_json_atomic(file_, j_);
+}
+
+}  // namespace tt::pipeline

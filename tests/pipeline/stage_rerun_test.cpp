@@ -1,0 +1,136 @@
+// The stages of reconstruct(), in-process on a small synthetic capture: a rerun reuses every
+// stage, a changed setting reruns exactly the stages that read it and those downstream of them,
+// a stage runs alone.
+#include <algorithm>
+#include <functional>
+#include <memory>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "core/pipeline/reconstruct.hpp"
+#include "core/pipeline/settings.hpp"
+#include "core/synth/synth.hpp"
+#include "core/util/error.hpp"
+#include "tests/test_support.hpp"
+
+namespace pl = tt::pipeline;
+using nlohmann::json;
+
+namespace {
+
+class StageRuns : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = std::make_unique<tt::test::TempDir>();
+    tt::synth::SynthOptions o;
+    o.frames = 6;
+    o.step_deg = 60;
+    o.width = 320;
+    o.height = 240;
+    tt::synth::generate(o, capture(), {});
+  }
+  static void TearDownTestSuite() { dir_.reset(); }
+  static tt::test::fs::path capture() { return dir_->path() / "capture"; }
+
+  /// A small, fast configuration of the method.
+  static pl::ProjectSettings base() {
+    pl::ProjectSettings s;
+    s.iterations = 1;
+    s.voxel_mm = 12;
+    s.fit_cycles = 1;
+    s.model_triangles = 6000;
+    return s;
+  }
+  static json run(const std::string& project, const pl::ProjectSettings& s, const std::string& until = {}) {
+    const pl::Project p = pl::create_project(dir_->path() / project, capture(), s);
+    pl::ReconstructOptions o;
+    o.settings = s;
+    o.texture = false;
+    if (!until.empty()) {
+      o.until = until;
+      o.force = {until};
+    }
+    return pl::reconstruct(p, o, {});
+  }
+  static std::set<std::string> ran(const json& r) {
+    const auto v = r.contains("ran") ? r["ran"] : r["ran_steps"];
+    return v.get<std::set<std::string>>();
+  }
+  /// The recorded stages that read the setting, and every stage downstream of them.
+  static std::set<std::string> reading(const pl::ProjectSettings& s, const std::string& setting) {
+    const pl::SettingDef* d = pl::find_setting(setting);
+    std::set<std::string> out;
+    for (const auto& stage : pl::stage_names(s)) {
+      const std::string kind = stage.rfind("track_", 0) == 0 ? "track" : stage.rfind("refine_", 0) == 0 ? "refine" : stage;
+      if (std::find(d->stages.begin(), d->stages.end(), kind) == d->stages.end()) continue;
+      out.insert(stage);
+      for (const auto& x : pl::downstream_stages(s, stage)) out.insert(x);
+    }
+    for (const char* always : {"silhouettes", "evaluate", "texture"}) out.erase(always);
+    return out;
+  }
+
+  static std::unique_ptr<tt::test::TempDir> dir_;
+};
+std::unique_ptr<tt::test::TempDir> StageRuns::dir_;
+
+TEST_F(StageRuns, ARerunReusesEveryStage) {
+  const json first = run("same", base());
+  EXPECT_EQ(ran(first), std::set<std::string>({"sfs", "initial_hull", "fit", "skin", "track_1", "refine_1", "final"}));
+  const json again = run("same", base());
+  EXPECT_TRUE(ran(again).empty()) << again["ran_steps"].dump();
+  EXPECT_EQ(again["heldout_jaccard"]["refined"], first["heldout_jaccard"]["refined"]);
+}
+
+TEST_F(StageRuns, AChangedSettingRerunsExactlyTheStagesThatReadIt) {
+  run("changed", base());
+  struct Change {
+    const char* setting;
+    std::function<void(pl::ProjectSettings&)> apply;
+  };
+  const std::vector<Change> changes = {
+      {"photo_weight", [](pl::ProjectSettings& s) { s.photo_weight = 0; }},
+      {"outlier_views", [](pl::ProjectSettings& s) { s.outlier_views = 1; }},
+      {"first_track_grown", [](pl::ProjectSettings& s) { s.first_track_grown = false; }},
+      {"init_coverage", [](pl::ProjectSettings& s) { s.init_coverage = 0.5; }},
+  };
+  for (const auto& c : changes) {
+    pl::ProjectSettings s = base();
+    c.apply(s);
+    const json r = run("changed", s);
+    EXPECT_EQ(ran(r), reading(s, c.setting)) << c.setting << ": ran " << r["ran_steps"].dump();
+    run("changed", base());  // back to the base results (all stages reran here are rerun again)
+  }
+  // The reading sets are what the table says: a tracking setting leaves the hulls alone.
+  EXPECT_EQ(reading(base(), "photo_weight"), std::set<std::string>({"final"}));
+  EXPECT_EQ(reading(base(), "outlier_views"), std::set<std::string>({"refine_1", "final"}));
+}
+
+TEST_F(StageRuns, TheIterationCountIsInEveryRefinementsKey) {
+  pl::ProjectSettings two = base();
+  two.iterations = 2;
+  run("iterations", two);
+  // One iteration after two: the first tracking is the same, the first refinement (whose growth
+  // and skinned carving depend on how many iterations there are) is not.
+  const json one = run("iterations", base());
+  const auto r = ran(one);
+  EXPECT_EQ(r.count("track_1"), 0u) << one["ran_steps"].dump();
+  EXPECT_EQ(r.count("refine_1"), 1u) << one["ran_steps"].dump();
+  EXPECT_EQ(r.count("final"), 1u);
+}
+
+TEST_F(StageRuns, AStageRunsAlone) {
+  run("alone", base());
+  const json r = run("alone", base(), "skin");
+  EXPECT_EQ(r["stage"], "skin");
+  EXPECT_EQ(ran(r), std::set<std::string>({"skin"}));
+  EXPECT_EQ(r["reused"].get<std::set<std::string>>(), std::set<std::string>({"sfs", "initial_hull", "fit"}));
+  // Unknown stage names and invalid settings are input errors.
+  EXPECT_THROW(run("alone", base(), "skinning"), tt::InputError);
+  pl::ProjectSettings bad = base();
+  bad.voxel_mm = 0;
+  EXPECT_THROW(run("alone", bad), tt::InputError);
+}
+
+}  // namespace
