@@ -20,15 +20,6 @@ namespace {
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-json terms_json(const track::EnergyTerms& e) {
-  return {{"sil", e.sil}, {"kin", e.kin}, {"smooth", e.smooth}, {"total", e.total}};
-}
-
-json fit_json(const refine::SilhouetteFitResult& r, double seconds) {
-  return {{"xor_px", r.xor_per_round}, {"rounds_kept", r.rounds_kept}, {"mean_move_mm", 1000.0 * r.mean_move_m},
-          {"mean_weight_change", r.mean_weight_change}, {"max_joint_move_mm", 1000.0 * r.max_joint_move_m},
-          {"seconds", seconds}};
-}
 
 json topology_json(const geometry::Mesh& m) {
   const auto t = geometry::analyse_topology(m);

@@ -30,15 +30,6 @@ namespace {
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-json terms_json(const track::EnergyTerms& e) {
-  return {{"sil", e.sil}, {"kin", e.kin}, {"smooth", e.smooth}, {"total", e.total}};
-}
-
-json fit_json(const refine::SilhouetteFitResult& r, double seconds) {
-  return {{"xor_px", r.xor_per_round}, {"rounds_kept", r.rounds_kept}, {"mean_move_mm", 1000.0 * r.mean_move_m},
-          {"mean_weight_change", r.mean_weight_change}, {"max_joint_move_mm", 1000.0 * r.max_joint_move_m},
-          {"seconds", seconds}};
-}
 
 /// Every silhouette of the set grown by px pixels.
 silhouette::SilhouetteSet grown_set(const silhouette::SilhouetteSet& sils, double px) {
@@ -98,6 +89,16 @@ void set_masks(const RunState& r, track::TrackInput& in, const silhouette::Silho
 std::string iter_name(const char* kind, int k) { return std::string(kind) + "_" + std::to_string(k); }
 
 }  // namespace
+
+json terms_json(const track::EnergyTerms& e) {
+  return {{"sil", e.sil}, {"kin", e.kin}, {"smooth", e.smooth}, {"total", e.total}};
+}
+
+json fit_json(const refine::SilhouetteFitResult& r, double seconds) {
+  return {{"xor_px", r.xor_per_round}, {"rounds_kept", r.rounds_kept}, {"mean_move_mm", 1000.0 * r.mean_move_m},
+          {"mean_weight_change", r.mean_weight_change}, {"max_joint_move_mm", 1000.0 * r.max_joint_move_m},
+          {"seconds", seconds}};
+}
 
 RunState::RunState(const Project& p, const ReconstructOptions& o, const JobContext& c, const SnapshotFn& s)
     : project(p), options(o), S(o.settings), ctx(c), on_snapshot(s),

@@ -26,6 +26,7 @@
 #include "core/hull/visual_hull.hpp"
 #include "core/pipeline/reconstruct.hpp"
 #include "core/pipeline/stage_log.hpp"
+#include "core/refine/silhouette_fit.hpp"
 #include "core/silhouette/capture_silhouettes.hpp"
 #include "core/track/tracker.hpp"
 
@@ -85,6 +86,10 @@ void stage_refine(RunState& r, int k);
 void stage_final(RunState& r);
 void stage_texture(RunState& r);
 void stage_evaluate(RunState& r);
+
+/// Report entries shared by the stages: an energy's terms, a silhouette fit's figures.
+nlohmann::json terms_json(const track::EnergyTerms& e);
+nlohmann::json fit_json(const refine::SilhouetteFitResult& r, double seconds);
 
 /// The skinned model of a posed hull: simplified, bone heat in the pose theta, rest vertices by
 /// the inverse of Eq. 2; *warnings gets bone heat's report when given.
