@@ -8,7 +8,7 @@ namespace tt::silhouette {
 
 namespace {
 
-// Signed distance of a mask that already has a background frame (so it has a boundary unless empty).
+// Signed distance of a mask; framed (given a background frame) it has a boundary unless empty.
 cv::Mat signed_distance_framed(const cv::Mat& framed) {
   cv::Mat inside, outside;
   cv::threshold(framed, inside, 127, 255, cv::THRESH_BINARY);
@@ -40,7 +40,11 @@ cv::Mat framed_mask(const cv::Mat& mask) {
 
 }  // namespace
 
-cv::Mat signed_distance(const cv::Mat& mask) {
+cv::Mat signed_distance(const cv::Mat& mask, bool border_is_background) {
+  if (!border_is_background) {
+    if (mask.empty() || mask.type() != CV_8UC1) input_error("signed_distance: mask must be a non-empty 8-bit single-channel image");
+    return signed_distance_framed(mask);
+  }
   return signed_distance_framed(framed_mask(mask))(cv::Rect(1, 1, mask.cols, mask.rows)).clone();
 }
 

@@ -13,9 +13,11 @@ namespace tt::silhouette {
 
 /// Signed distance (pixels) of every pixel centre to the mask boundary: -(d - 0.5) inside,
 /// +(d - 0.5) outside, d the exact Euclidean distance (cv::distanceTransform, DIST_MASK_PRECISE)
-/// to the nearest pixel of the other kind, the pixels just outside the image counting as
-/// background. mask: CV_8UC1, >= 128 is the subject. CV_32FC1.
-cv::Mat signed_distance(const cv::Mat& mask);
+/// to the nearest pixel of the other kind. border_is_background: the pixels just outside the
+/// image count as background (a subject cut by the border has a boundary there); else they are
+/// ignored. mask: CV_8UC1, >= 128 is the subject. CV_32FC1. The one signed distance of a mask
+/// in the project (silhouettes, the tracker's levels, the generator's mask noise).
+cv::Mat signed_distance(const cv::Mat& mask, bool border_is_background = true);
 
 class Silhouette {
  public:

@@ -6,24 +6,15 @@
 #include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>
 
+#include "core/silhouette/silhouette.hpp"
 #include "core/synth/random.hpp"
 
 namespace tt::synth {
 
 cv::Mat noisy_mask(const cv::Mat& mask, std::uint64_t seed, const MaskNoise& n) {
   CV_Assert(mask.type() == CV_8UC1);
-  cv::Mat in = mask >= 128, out = mask < 128;
-  cv::Mat din, dout;
-  cv::distanceTransform(in, din, cv::DIST_L2, cv::DIST_MASK_PRECISE);
-  cv::distanceTransform(out, dout, cv::DIST_L2, cv::DIST_MASK_PRECISE);
-  // Signed distance to the boundary (positive inside), the boundary itself at 0.
-  cv::Mat sd(mask.size(), CV_32F);
-  for (int y = 0; y < mask.rows; ++y) {
-    const float* a = din.ptr<float>(y);
-    const float* b = dout.ptr<float>(y);
-    float* s = sd.ptr<float>(y);
-    for (int x = 0; x < mask.cols; ++x) s[x] = a[x] > 0 ? a[x] - 0.5f : 0.5f - b[x];
-  }
+  // Signed distance to the boundary, positive inside, the boundary itself at 0.
+  const cv::Mat sd = -silhouette::signed_distance(mask, false);
   // A smooth random boundary shift: uniform values on a 12 px lattice, cubic interpolation.
   Rng rng = Rng::stream(seed, 0x6d61736bULL);  // "mask"
   const int cell = 12;

@@ -7,7 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/texture/atlas_raster.hpp"
-#include "core/texture/depth_raster.hpp"
+#include "core/render/depth_raster.hpp"
 #include "core/util/error.hpp"
 #include "core/util/parallel.hpp"
 
@@ -126,8 +126,8 @@ BakeResult bake_texture(const body::SkinnedModel& model, const UvAtlas& atlas, c
 
     const geometry::Mesh posed = body::pose_mesh(model, poses[view.pose]);  // Eq. 2
     const capture::Projector proj(cam, view.camera_from_table);
-    const cv::Mat depth = render_depth(posed.vertices, tris, proj);
-    const cv::Mat edist = edge_distance(depth, opt.edge_jump_m, use_mask ? view.mask : cv::Mat());
+    const cv::Mat depth = render::render_depth(posed.vertices, tris, proj);
+    const cv::Mat edist = render::edge_distance(depth, opt.edge_jump_m, use_mask ? view.mask : cv::Mat());
     const Eigen::Vector3d C = view.camera_from_table.inverse().block<3, 1>(0, 3);
     ++res.views_used;
 

@@ -23,7 +23,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/geometry/mesh.hpp"
-#include "core/texture/depth_raster.hpp"
+#include "core/render/depth_raster.hpp"
+#include "core/silhouette/silhouette.hpp"
 #include "core/track/pose_jacobian.hpp"
 #include "core/track/tracker.hpp"
 #include "core/util/error.hpp"
@@ -96,14 +97,7 @@ LevelImage make_level_image(const cv::Mat& mask8, const capture::Camera& cam, co
   }
   li.input = prepare_input_mask(m);
   li.inside = li.input.mask;
-  cv::Mat outside, d_in, d_out;
-  cv::bitwise_not(li.inside, outside);
-  cv::distanceTransform(li.inside, d_in, cv::DIST_L2, cv::DIST_MASK_PRECISE);  // inside px: distance to outside
-  cv::distanceTransform(outside, d_out, cv::DIST_L2, cv::DIST_MASK_PRECISE);   // outside px: distance to inside
-  li.sdf = cv::Mat(m.rows, m.cols, CV_32F);
-  for (int y = 0; y < m.rows; ++y)
-    for (int x = 0; x < m.cols; ++x)
-      li.sdf.at<float>(y, x) = li.inside.at<uchar>(y, x) ? 0.5f - d_in.at<float>(y, x) : d_out.at<float>(y, x) - 0.5f;
+  li.sdf = silhouette::signed_distance(li.inside, false);
   for (int y = 0; y < m.rows; ++y)
     for (int x = 0; x < m.cols; ++x) {
       if (!li.inside.at<uchar>(y, x)) continue;
@@ -198,7 +192,7 @@ class FastSolver {
         // z-buffer at +-photo_edge_px (full-resolution pixels) around it is empty or jumps by
         // more than 5 cm (a slanted surface changes by less over a few pixels).
         const capture::Projector half(scaled_camera(cam, 2), cft);
-        const cv::Mat depth = texture::render_depth(posed, tris, half);
+        const cv::Mat depth = render::render_depth(posed, tris, half);
         const int e = std::max(1, static_cast<int>(std::lround(0.5 * o_.photo_edge_px)));
         auto depth_at = [&](int x, int y) { return x < 0 || y < 0 || x >= depth.cols || y >= depth.rows ? 0.f : depth.at<float>(y, x); };
         const Eigen::Matrix3d R = cft.topLeftCorner<3, 3>();

@@ -8,7 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/render/gl_context.hpp"
-#include "core/texture/depth_raster.hpp"
+#include "core/render/depth_raster.hpp"
 #include "core/texture/texture_bake.hpp"
 #include "core/util/error.hpp"
 #include "tests/test_support.hpp"
@@ -81,7 +81,7 @@ TEST(DepthRaster, AgreesWithTheGlRenderer) {
   render::GpuMesh g(posed);
   r.draw(g, cam, s.cap.camera_from_table(c, t), render::ShadeMode::kSilhouette, nullptr, 0.05f, 50.f);
   const cv::Mat gl = fb.read_depth(0.05f, 50.f);
-  const cv::Mat cpu = texture::render_depth(posed.vertices, posed.triangles, capture::Projector(cam, s.cap.camera_from_table(c, t)));
+  const cv::Mat cpu = render::render_depth(posed.vertices, posed.triangles, capture::Projector(cam, s.cap.camera_from_table(c, t)));
   int both = 0, either = 0, close = 0;
   for (int y = 0; y < gl.rows; ++y)
     for (int x = 0; x < gl.cols; ++x) {

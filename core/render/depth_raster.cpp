@@ -1,4 +1,4 @@
-#include "core/texture/depth_raster.hpp"
+#include "core/render/depth_raster.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include "core/util/parallel.hpp"
 
-namespace tt::texture {
+namespace tt::render {
 
 cv::Mat render_depth(const std::vector<geometry::Vec3f>& vertices, const std::vector<geometry::Tri>& triangles,
                      const capture::Projector& proj) {
@@ -97,4 +97,4 @@ cv::Mat edge_distance(const cv::Mat& depth, double jump_m, const cv::Mat& mask) 
   return dist;
 }
 
-}  // namespace tt::texture
+}  // namespace tt::render

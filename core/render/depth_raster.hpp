@@ -9,7 +9,7 @@
 #include "core/capture/camera.hpp"
 #include "core/geometry/mesh.hpp"
 
-namespace tt::texture {
+namespace tt::render {
 
 /// CV_32FC1 camera-frame depth z in metres, 0 where no triangle covers the pixel centre.
 cv::Mat render_depth(const std::vector<geometry::Vec3f>& vertices, const std::vector<geometry::Tri>& triangles,
@@ -20,4 +20,4 @@ cv::Mat render_depth(const std::vector<geometry::Vec3f>& vertices, const std::ve
 /// to the nearest boundary of the subject mask. CV_32FC1.
 cv::Mat edge_distance(const cv::Mat& depth, double jump_m, const cv::Mat& mask = cv::Mat());
 
-}  // namespace tt::texture
+}  // namespace tt::render
