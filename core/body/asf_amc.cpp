@@ -136,10 +136,10 @@ AsfSkeleton read_asf(const std::string& path) {
   return parse_asf(in, path);
 }
 
-AsfSkeleton parse_asf(std::istream& in, const std::string& where) {
-  Reader r(in, where);
-  AsfSkeleton out;
-  out.source = where;
+namespace {
+
+/// An ASF file's sections as read, in the file's units.
+struct AsfFile {
   double length_unit = 1.0;
   bool degrees = true;
   std::vector<AsfBone> file_bones;
@@ -149,7 +149,20 @@ AsfSkeleton parse_asf(std::istream& in, const std::string& where) {
   Eigen::Vector3d root_orientation = Eigen::Vector3d::Zero();
   std::string root_axis_order = "XYZ";
   Eigen::Vector3d root_position = Eigen::Vector3d::Zero();
+};
 
+/// Reads the sections of an ASF file (out.root_order from :root).
+AsfFile read_asf_sections(Reader& r, AsfSkeleton& out) {
+  AsfFile a;
+  double& length_unit = a.length_unit;
+  bool& degrees = a.degrees;
+  std::vector<AsfBone>& file_bones = a.file_bones;
+  std::map<std::string, std::vector<std::string>>& children = a.children;
+  std::vector<std::vector<std::pair<double, double>>>& limits = a.limits;
+  bool& have_hierarchy = a.have_hierarchy;
+  Eigen::Vector3d& root_orientation = a.root_orientation;
+  std::string& root_axis_order = a.root_axis_order;
+  Eigen::Vector3d& root_position = a.root_position;
   while (!r.done()) {
     const Line& l = r.next();
     const std::string key = lower(l.tokens[0]);
@@ -277,9 +290,20 @@ AsfSkeleton parse_asf(std::istream& in, const std::string& where) {
       r.fail(l.number, "unknown keyword \"" + l.tokens[0] + "\"");
     }
   }
-  if (!have_hierarchy) input_error(where + ": no :hierarchy section");
-  if (out.root_order.empty()) out.root_order = {"TX", "TY", "TZ", "RX", "RY", "RZ"};
+  return a;
+}
 
+/// Our skeleton from an ASF file's bones and hierarchy (parents before children, T_b and R_b,
+/// limits, the AMC channel map).
+void build_asf_skeleton(Reader& r, AsfFile& a, const std::string& where, AsfSkeleton& out) {
+  double& length_unit = a.length_unit;
+  bool& degrees = a.degrees;
+  std::vector<AsfBone>& file_bones = a.file_bones;
+  std::map<std::string, std::vector<std::string>>& children = a.children;
+  std::vector<std::vector<std::pair<double, double>>>& limits = a.limits;
+  Eigen::Vector3d& root_orientation = a.root_orientation;
+  std::string& root_axis_order = a.root_axis_order;
+  Eigen::Vector3d& root_position = a.root_position;
   // Units.
   out.metres_per_unit = kInch / length_unit;
   out.file_angles_in_degrees = degrees;
@@ -364,6 +388,20 @@ AsfSkeleton parse_asf(std::istream& in, const std::string& where) {
   for (size_t i = 0; i < order.size(); ++i)
     for (auto& k : out.amc_to_theta[i]) k += out.skeleton.dof_offset(static_cast<int>(i));
   out.skeleton.validate(where);
+}
+
+}  // namespace
+
+AsfSkeleton parse_asf(std::istream& in, const std::string& where) {
+  Reader r(in, where);
+  AsfSkeleton out;
+  out.source = where;
+  AsfFile a = read_asf_sections(r, out);
+  const bool have_hierarchy = a.have_hierarchy;
+  if (!have_hierarchy) input_error(where + ": no :hierarchy section");
+  if (out.root_order.empty()) out.root_order = {"TX", "TY", "TZ", "RX", "RY", "RZ"};
+
+  build_asf_skeleton(r, a, where, out);
   return out;
 }
 

@@ -275,25 +275,52 @@ struct BodyGuess {
   std::vector<std::string> warnings;
 };
 
-BodyGuess guess_in_body_frame(const Skeleton& base, const geometry::Mesh& body) {
-  if (body.vertices.size() < 100) input_error("skeleton fit: the body mesh has too few vertices");
-  const auto box = geometry::bounding_box(body.vertices);
-  // The floor: the lowest point, or the table (z = 0) where a hull leaks a little below it.
-  const double z0 = box.lo.z() < 0 && box.lo.z() > -0.1 && box.hi.z() > 0.3 ? 0.0 : box.lo.z();
-  const double H = box.hi.z() - z0;
-  if (!(H > 0.3) || !(H < 4.0))
-    input_error("skeleton fit: the body is " + std::to_string(H) + " m tall; expected a standing person in metres");
-  if (box.size().head<2>().maxCoeff() > 2.5 * H)
-    input_error("skeleton fit: the mesh is " + std::to_string(box.size().head<2>().maxCoeff()) + " m wide and " +
-                std::to_string(H) + " m tall; expected a standing person");
-  BodyGuess out;
-  const double cell = std::clamp(H / 300, 0.002, 0.02);
-  const Slicer sl(body, std::clamp(H / 180, 0.003, 0.02));
-  auto Z = [&](double f) { return z0 + f * H; };
-  auto K = [&](double f) { return sl.index(Z(f)); };
+/// What the steps of the guess share: the body cut into horizontal slices in the body frame,
+/// its height, midline and legs, and the targets found so far.
+struct GuessContext {
+  GuessContext(const Skeleton& b, const geometry::Mesh& body, double floor_z, double height, BodyGuess& o)
+      : base(b), z0(floor_z), H(height), cell(std::clamp(height / 300, 0.002, 0.02)),
+        sl(body, std::clamp(height / 180, 0.003, 0.02)), out(o) {}
+  const Skeleton& base;
+  double z0, H, cell;
+  Slicer sl;
+  BodyGuess& out;
+  std::vector<Section> S;   // per slice, in the body frame (after the facing is known)
+  double mid = 0;           // the midline (x of the abdomen's centre)
+  double reach = 0;         // how far a limb's centre moves between slices
+  std::vector<int> leg_region[2];  // per slice, the leg's region (-1 above the crotch)
 
-  // ---- Facing: the left-right axis is the widest horizontal spread of the body's volume (the
-  // arms and legs of an A-pose, the shoulders); the toes point forwards. ----
+  double Z(double f) const { return z0 + f * H; }
+  int K(double f) const { return sl.index(Z(f)); }
+  /// The torso at slice k: the region across the midline (else the one nearest to it).
+  int torso(int k) const {
+    const Section& s = S[k];
+    int best = -1;
+    for (int i = 0; i < static_cast<int>(s.regions.size()); ++i)
+      if (s.regions[i].spans(mid) && (best < 0 || s.regions[i].area > s.regions[best].area)) best = i;
+    if (best < 0) best = nearest(s, {mid, s.regions.empty() ? 0.0 : s.regions[0].c.y()}, 1e30);
+    if (best < 0) input_error("skeleton fit: no body cross-section at height " + std::to_string(S[k].z - z0) + " m");
+    return best;
+  }
+  Eigen::Vector3d torso_point(double z) const {
+    const int k = sl.index(z);
+    return Eigen::Vector3d(mid, S[k].regions[torso(k)].c.y(), z);
+  }
+  void add(const std::string& name, const std::string& bone, bool tip, const Eigen::Vector3d& p, double w = 1.0) {
+    const int b = base.bone_index(bone);
+    if (b < 0) input_error("skeleton fit: the skeleton has no bone " + bone + " (the guess needs the default skeleton's bones)");
+    out.targets.push_back({name, b, tip, p, w});
+  }
+};
+
+
+/// The facing (yaw of the body frame): the left-right axis is the widest horizontal spread of
+/// the body's volume (the arms and legs of an A-pose, the shoulders); the toes point forwards.
+void guess_facing(GuessContext& c) {
+  const double H = c.H, cell = c.cell;
+  const Slicer& sl = c.sl;
+  BodyGuess& out = c.out;
+  auto K = [&](double f) { return c.K(f); };
   {
     double A = 0;
     Eigen::Vector2d m1 = Eigen::Vector2d::Zero();
@@ -340,43 +367,23 @@ BodyGuess guess_in_body_frame(const Skeleton& base, const geometry::Mesh& body) 
     if (std::getenv("TT_FIT_DEBUG")) std::fprintf(stderr, "facing %.2f deg\n", out.yaw * 180 / M_PI);
   }
 
-  std::vector<Section> S(sl.count());
-  tt::parallel_for(1, sl.count(), [&](std::size_t k) { S[k] = sl.section(static_cast<int>(k), out.yaw, cell); });
+}
 
-  if (std::getenv("TT_FIT_DEBUG"))
-    for (int k = 1; k < sl.count(); k += 2) {
-      std::fprintf(stderr, "z %.3f:", S[k].z - z0);
-      for (const auto& r : S[k].regions) std::fprintf(stderr, "  [%.3f %.3f | %.3f..%.3f a%.1f]", r.c.x(), r.c.y(), r.xmin, r.xmax, 1e4 * r.area);
-      std::fprintf(stderr, "\n");
-    }
-  // Midline: the abdomen's centre.
-  double mid = 0;
-  {
-    const Section& s = S[K(0.58)];
-    const int t = largest(s);
-    if (t < 0) input_error("skeleton fit: no body cross-section at hip height");
-    mid = 0.5 * (s.regions[t].xmin + s.regions[t].xmax);
-    mid = 0.5 * (mid + s.regions[t].c.x());
-  }
-  // The torso at slice k: the region across the midline (else the one nearest to it).
-  auto torso = [&](int k) -> int {
-    const Section& s = S[k];
-    int best = -1;
-    for (int i = 0; i < static_cast<int>(s.regions.size()); ++i)
-      if (s.regions[i].spans(mid) && (best < 0 || s.regions[i].area > s.regions[best].area)) best = i;
-    if (best < 0) best = nearest(s, {mid, s.regions.empty() ? 0.0 : s.regions[0].c.y()}, 1e30);
-    if (best < 0) input_error("skeleton fit: no body cross-section at height " + std::to_string(S[k].z - z0) + " m");
-    return best;
+/// The legs, traced from the shanks up to where they join (the crotch): ankle, toe, knee and hip
+/// targets; returns the hips' mean height.
+double guess_legs(GuessContext& c) {
+  const double z0 = c.z0, H = c.H, mid = c.mid, reach = c.reach;
+  const Slicer& sl = c.sl;
+  const std::vector<Section>& S = c.S;
+  BodyGuess& out = c.out;
+  auto Z = [&](double f) { return c.Z(f); };
+  auto K = [&](double f) { return c.K(f); };
+  auto torso_point = [&](double z) { return c.torso_point(z); };
+  auto add = [&](const std::string& name, const std::string& bone, bool tip, const Eigen::Vector3d& p, double w = 1.0) {
+    c.add(name, bone, tip, p, w);
   };
-  auto torso_point = [&](double z) {
-    const int k = sl.index(z);
-    return Eigen::Vector3d(mid, S[k].regions[torso(k)].c.y(), z);
-  };
-  const double reach = 0.05 + 2 * (sl.z(2) - sl.z(1));  // how far a limb's centre moves between slices
-
-  // ---- Legs: from the shanks up to where they join (the crotch) ----
+  std::vector<int> (&leg_region)[2] = c.leg_region;
   std::vector<Eigen::Vector3d> leg[2];
-  std::vector<int> leg_region[2];  // per slice, -1 above the crotch
   for (auto& lr : leg_region) lr.assign(sl.count(), -1);
   double crotch = -1;
   {
@@ -418,12 +425,6 @@ BodyGuess guess_in_body_frame(const Skeleton& base, const geometry::Mesh& body) 
     }
   }
 
-  std::vector<JointTarget>& t = out.targets;
-  auto add = [&](const std::string& name, const std::string& bone, bool tip, const Eigen::Vector3d& p, double w = 1.0) {
-    const int b = base.bone_index(bone);
-    if (b < 0) input_error("skeleton fit: the skeleton has no bone " + bone + " (the guess needs the default skeleton's bones)");
-    t.push_back({name, b, tip, p, w});
-  };
   double hip_z = 0;
   for (int side = 0; side < 2; ++side) {
     const double sigma = side == 0 ? 1.0 : -1.0;
@@ -459,131 +460,155 @@ BodyGuess guess_in_body_frame(const Skeleton& base, const geometry::Mesh& body) 
     add("hip" + s, "femur" + s, false, {hip_x, torso_point(zh).y(), zh});
   }
 
-  // ---- Arms: traced up from the hands (where they are clearly apart from the body) ----
-  for (int side = 0; side < 2; ++side) {
-    const double sigma = side == 0 ? 1.0 : -1.0;
-    const std::string s = side == 0 ? "_l" : "_r";
-    const std::string which = side == 0 ? "left" : "right";
-    const double min_area = 4 * cell * cell;
-    auto free_limb = [&](int k, int i) {
-      const Region& r = S[k].regions[i];
-      return r.area >= min_area && !r.spans(mid) && sigma * (r.c.x() - mid) > 0 && i != leg_region[0][k] &&
-             i != leg_region[1][k] && i != torso(k);
-    };
-    // Chains of separate regions, slice by slice upwards; the arm is the longest.
-    std::vector<Eigen::Vector3d> best, cur;
-    std::vector<int> best_k, cur_k, best_r, cur_r;  // slice and region of each centre
-    auto close = [&] {
-      if (!cur.empty() && (best.empty() || cur.back().z() - cur.front().z() > best.back().z() - best.front().z()))
-        best = cur, best_k = cur_k, best_r = cur_r;
-      cur.clear();
-      cur_k.clear();
-      cur_r.clear();
-    };
-    for (int k = K(0.2); k <= K(0.88); ++k) {
-      int pick = -1;
-      if (!cur.empty()) {
-        pick = nearest(S[k], cur.back().head<2>(), reach);
-        if (pick >= 0 && !free_limb(k, pick)) pick = -1;
-        if (pick < 0) close();
-      }
-      if (cur.empty())
-        for (int i = 0; i < static_cast<int>(S[k].regions.size()); ++i)
-          if (free_limb(k, i) && (pick < 0 || sigma * (S[k].regions[i].c.x() - S[k].regions[pick].c.x()) > 0)) pick = i;
-      if (pick >= 0) {
-        cur.push_back({S[k].regions[pick].c.x(), S[k].regions[pick].c.y(), S[k].z});
-        cur_k.push_back(k);
-        cur_r.push_back(pick);
-      }
-    }
-    close();
-    const double zs = Z(kShoulder);
-    if (best.size() < 2) {
-      // No free arm: the A-pose by proportions, weakly.
-      out.warnings.push_back("skeleton fit: no separate " + which + " arm found in the slices; placing it by body proportions");
-      const Eigen::Vector3d sh(mid + sigma * 0.13 * H, torso_point(zs).y(), zs);
-      const double c45 = std::sqrt(0.5);
-      const Eigen::Vector3d el = sh + kUpperArm * H * Eigen::Vector3d(sigma * c45, 0, -c45);
-      add("shoulder" + s, "humerus" + s, false, sh, 0.5);
-      add("elbow" + s, "radius" + s, false, el, 0.1);
-      add("wrist" + s, "radius" + s, true, el + kForearm * H * Eigen::Vector3d(sigma * c45, 0, -c45), 0.1);
-      continue;
-    }
-    // Above the chain the arm has merged with the torso: follow its outer side (the region's
-    // outermost cells less the arm's half width measured on the free part).
-    std::vector<Eigen::Vector3d> line = best;
-    const double bottom = best.front().z() - 0.5 * (sl.z(2) - sl.z(1));
-    {
-      std::vector<double> hw;
-      for (size_t i = best.size() > 8 ? best.size() - 8 : 0; i < best.size(); ++i) {
-        const Region& r = S[best_k[i]].regions[best_r[i]];
-        hw.push_back(sigma > 0 ? r.xmax - r.c.x() : r.c.x() - r.xmin);
-      }
-      std::nth_element(hw.begin(), hw.begin() + hw.size() / 2, hw.end());
-      const double half = hw[hw.size() / 2];
-      for (int k = best_k.back() + 1; k < sl.count() && S[k].z <= zs + 0.02 * H; ++k) {
-        const int r = nearest(S[k], line.back().head<2>(), 0.5 * H);
-        if (r < 0) break;
-        const Section& sec = S[k];
-        const Region& R = sec.regions[r];
-        const double outer = sigma > 0 ? R.xmax : R.xmin;
-        const double x = outer - sigma * half;
-        double y = 0;
-        int n = 0;
-        for (int i = R.first; i < R.first + R.cells; ++i)
-          if (sigma * (sec.cells[i].x() - x) > -half) y += sec.cells[i].y(), ++n;
-        if (n == 0) break;
-        const Eigen::Vector3d q(x, y / n, sec.z);
-        if ((q.head<2>() - line.back().head<2>()).norm() > reach || sigma * (x - mid) < 0.05 * H) break;
-        line.push_back(q);
-      }
-    }
-    // Shoulder: on the traced arm at shoulder height, or the top 10 cm of it extended up to there.
-    Eigen::Vector3d shoulder;
-    if (line.back().z() >= zs) {
-      size_t i = 1;
-      while (line[i].z() < zs) ++i;
-      const double u = (zs - line[i - 1].z()) / std::max(1e-9, line[i].z() - line[i - 1].z());
-      shoulder = line[i - 1] + u * (line[i] - line[i - 1]);
-      line.resize(i);
-    } else {
-      std::vector<Eigen::Vector3d> top;
-      for (const auto& q : line)
-        if (q.z() > line.back().z() - 0.06 * H) top.push_back(q);
-      shoulder = {line_at(top, 0, zs), line_at(top, 1, zs), zs};
-    }
-    if (sigma * (shoulder.x() - mid) > kShoulderMaxOut * H) shoulder.x() = mid + sigma * kShoulderOut * H;
-    std::reverse(line.begin(), line.end());
-    std::vector<Eigen::Vector3d> poly = {shoulder};
-    poly.insert(poly.end(), line.begin(), line.end());
-    poly.push_back(Eigen::Vector3d(line.back().x(), line.back().y(), bottom));
-    std::vector<double> arc = {0};
-    for (size_t i = 1; i < poly.size(); ++i) arc.push_back(arc.back() + (poly[i] - poly[i - 1]).norm());
-    // A hull may lack the hands or forearms (carved away where they moved between frames):
-    // continue a short arm straight, along the shoulder-to-end chord, to the usual arm length.
-    const double arm_length = kArmReach * H, seen = arc.back();
-    if (seen < kArmShort * arm_length) {
-      out.warnings.push_back("skeleton fit: the " + which + " arm ends " + std::to_string(seen) +
-                             " m from the shoulder; extending it to the usual length");
-      poly.push_back(poly.back() + (poly.back() - shoulder).normalized() * (arm_length - seen));
-      arc.push_back(arm_length);
-    }
-    auto at_arc = [&](double a) {
-      for (size_t i = 1; i < poly.size(); ++i)
-        if (arc[i] >= a) {
-          const double u = (a - arc[i - 1]) / std::max(1e-9, arc[i] - arc[i - 1]);
-          return Eigen::Vector3d(poly[i - 1] + u * (poly[i] - poly[i - 1]));
-        }
-      return poly.back();
-    };
-    const double wrist_arc = std::max(0.3 * arc.back(), arc.back() - kHand * H);
-    const double elbow_arc = wrist_arc * kUpperArm / (kUpperArm + kForearm);
-    add("shoulder" + s, "humerus" + s, false, shoulder);
-    add("elbow" + s, "radius" + s, false, at_arc(elbow_arc), elbow_arc > seen ? 0.3 : 1.0);
-    add("wrist" + s, "radius" + s, true, at_arc(wrist_arc), wrist_arc > seen ? 0.3 : 1.0);
-  }
+  return hip_z;
+}
 
-  // ---- The spine on the torso's centres ----
+/// One arm (side 0: the subject's left, +x), traced up from the hand (where it is clearly apart
+/// from the body): shoulder, elbow and wrist targets.
+void guess_arm(GuessContext& c, int side) {
+  const double H = c.H, cell = c.cell, mid = c.mid, reach = c.reach;
+  const Slicer& sl = c.sl;
+  const std::vector<Section>& S = c.S;
+  BodyGuess& out = c.out;
+  auto Z = [&](double f) { return c.Z(f); };
+  auto K = [&](double f) { return c.K(f); };
+  auto torso = [&](int k) { return c.torso(k); };
+  auto torso_point = [&](double z) { return c.torso_point(z); };
+  auto add = [&](const std::string& name, const std::string& bone, bool tip, const Eigen::Vector3d& p, double w = 1.0) {
+    c.add(name, bone, tip, p, w);
+  };
+  const std::vector<int> (&leg_region)[2] = c.leg_region;
+  const double sigma = side == 0 ? 1.0 : -1.0;
+  const std::string s = side == 0 ? "_l" : "_r";
+  const std::string which = side == 0 ? "left" : "right";
+  const double min_area = 4 * cell * cell;
+  auto free_limb = [&](int k, int i) {
+    const Region& r = S[k].regions[i];
+    return r.area >= min_area && !r.spans(mid) && sigma * (r.c.x() - mid) > 0 && i != leg_region[0][k] &&
+           i != leg_region[1][k] && i != torso(k);
+  };
+  // Chains of separate regions, slice by slice upwards; the arm is the longest.
+  std::vector<Eigen::Vector3d> best, cur;
+  std::vector<int> best_k, cur_k, best_r, cur_r;  // slice and region of each centre
+  auto close = [&] {
+    if (!cur.empty() && (best.empty() || cur.back().z() - cur.front().z() > best.back().z() - best.front().z()))
+      best = cur, best_k = cur_k, best_r = cur_r;
+    cur.clear();
+    cur_k.clear();
+    cur_r.clear();
+  };
+  for (int k = K(0.2); k <= K(0.88); ++k) {
+    int pick = -1;
+    if (!cur.empty()) {
+      pick = nearest(S[k], cur.back().head<2>(), reach);
+      if (pick >= 0 && !free_limb(k, pick)) pick = -1;
+      if (pick < 0) close();
+    }
+    if (cur.empty())
+      for (int i = 0; i < static_cast<int>(S[k].regions.size()); ++i)
+        if (free_limb(k, i) && (pick < 0 || sigma * (S[k].regions[i].c.x() - S[k].regions[pick].c.x()) > 0)) pick = i;
+    if (pick >= 0) {
+      cur.push_back({S[k].regions[pick].c.x(), S[k].regions[pick].c.y(), S[k].z});
+      cur_k.push_back(k);
+      cur_r.push_back(pick);
+    }
+  }
+  close();
+  const double zs = Z(kShoulder);
+  if (best.size() < 2) {
+    // No free arm: the A-pose by proportions, weakly.
+    out.warnings.push_back("skeleton fit: no separate " + which + " arm found in the slices; placing it by body proportions");
+    const Eigen::Vector3d sh(mid + sigma * 0.13 * H, torso_point(zs).y(), zs);
+    const double c45 = std::sqrt(0.5);
+    const Eigen::Vector3d el = sh + kUpperArm * H * Eigen::Vector3d(sigma * c45, 0, -c45);
+    add("shoulder" + s, "humerus" + s, false, sh, 0.5);
+    add("elbow" + s, "radius" + s, false, el, 0.1);
+    add("wrist" + s, "radius" + s, true, el + kForearm * H * Eigen::Vector3d(sigma * c45, 0, -c45), 0.1);
+    return;
+  }
+  // Above the chain the arm has merged with the torso: follow its outer side (the region's
+  // outermost cells less the arm's half width measured on the free part).
+  std::vector<Eigen::Vector3d> line = best;
+  const double bottom = best.front().z() - 0.5 * (sl.z(2) - sl.z(1));
+  {
+    std::vector<double> hw;
+    for (size_t i = best.size() > 8 ? best.size() - 8 : 0; i < best.size(); ++i) {
+      const Region& r = S[best_k[i]].regions[best_r[i]];
+      hw.push_back(sigma > 0 ? r.xmax - r.c.x() : r.c.x() - r.xmin);
+    }
+    std::nth_element(hw.begin(), hw.begin() + hw.size() / 2, hw.end());
+    const double half = hw[hw.size() / 2];
+    for (int k = best_k.back() + 1; k < sl.count() && S[k].z <= zs + 0.02 * H; ++k) {
+      const int r = nearest(S[k], line.back().head<2>(), 0.5 * H);
+      if (r < 0) break;
+      const Section& sec = S[k];
+      const Region& R = sec.regions[r];
+      const double outer = sigma > 0 ? R.xmax : R.xmin;
+      const double x = outer - sigma * half;
+      double y = 0;
+      int n = 0;
+      for (int i = R.first; i < R.first + R.cells; ++i)
+        if (sigma * (sec.cells[i].x() - x) > -half) y += sec.cells[i].y(), ++n;
+      if (n == 0) break;
+      const Eigen::Vector3d q(x, y / n, sec.z);
+      if ((q.head<2>() - line.back().head<2>()).norm() > reach || sigma * (x - mid) < 0.05 * H) break;
+      line.push_back(q);
+    }
+  }
+  // Shoulder: on the traced arm at shoulder height, or the top 10 cm of it extended up to there.
+  Eigen::Vector3d shoulder;
+  if (line.back().z() >= zs) {
+    size_t i = 1;
+    while (line[i].z() < zs) ++i;
+    const double u = (zs - line[i - 1].z()) / std::max(1e-9, line[i].z() - line[i - 1].z());
+    shoulder = line[i - 1] + u * (line[i] - line[i - 1]);
+    line.resize(i);
+  } else {
+    std::vector<Eigen::Vector3d> top;
+    for (const auto& q : line)
+      if (q.z() > line.back().z() - 0.06 * H) top.push_back(q);
+    shoulder = {line_at(top, 0, zs), line_at(top, 1, zs), zs};
+  }
+  if (sigma * (shoulder.x() - mid) > kShoulderMaxOut * H) shoulder.x() = mid + sigma * kShoulderOut * H;
+  std::reverse(line.begin(), line.end());
+  std::vector<Eigen::Vector3d> poly = {shoulder};
+  poly.insert(poly.end(), line.begin(), line.end());
+  poly.push_back(Eigen::Vector3d(line.back().x(), line.back().y(), bottom));
+  std::vector<double> arc = {0};
+  for (size_t i = 1; i < poly.size(); ++i) arc.push_back(arc.back() + (poly[i] - poly[i - 1]).norm());
+  // A hull may lack the hands or forearms (carved away where they moved between frames):
+  // continue a short arm straight, along the shoulder-to-end chord, to the usual arm length.
+  const double arm_length = kArmReach * H, seen = arc.back();
+  if (seen < kArmShort * arm_length) {
+    out.warnings.push_back("skeleton fit: the " + which + " arm ends " + std::to_string(seen) +
+                           " m from the shoulder; extending it to the usual length");
+    poly.push_back(poly.back() + (poly.back() - shoulder).normalized() * (arm_length - seen));
+    arc.push_back(arm_length);
+  }
+  auto at_arc = [&](double a) {
+    for (size_t i = 1; i < poly.size(); ++i)
+      if (arc[i] >= a) {
+        const double u = (a - arc[i - 1]) / std::max(1e-9, arc[i] - arc[i - 1]);
+        return Eigen::Vector3d(poly[i - 1] + u * (poly[i] - poly[i - 1]));
+      }
+    return poly.back();
+  };
+  const double wrist_arc = std::max(0.3 * arc.back(), arc.back() - kHand * H);
+  const double elbow_arc = wrist_arc * kUpperArm / (kUpperArm + kForearm);
+  add("shoulder" + s, "humerus" + s, false, shoulder);
+  add("elbow" + s, "radius" + s, false, at_arc(elbow_arc), elbow_arc > seen ? 0.3 : 1.0);
+  add("wrist" + s, "radius" + s, true, at_arc(wrist_arc), wrist_arc > seen ? 0.3 : 1.0);
+}
+
+/// The spine on the torso's centres: root, thorax, neck, head and head top targets.
+void guess_spine(GuessContext& c, double hip_z) {
+  const Skeleton& base = c.base;
+  const double z0 = c.z0, H = c.H;
+  auto Z = [&](double f) { return c.Z(f); };
+  auto torso_point = [&](double z) { return c.torso_point(z); };
+  auto add = [&](const std::string& name, const std::string& bone, bool tip, const Eigen::Vector3d& p, double w = 1.0) {
+    c.add(name, bone, tip, p, w);
+  };
   const auto M0 = forward_kinematics(base, base.zero_pose());
   const auto j0 = joint_positions(base, M0);
   const int th = require_bone(base, "thorax", "skeleton fit"), nk = require_bone(base, "neck", "skeleton fit");
@@ -601,6 +626,42 @@ BodyGuess guess_in_body_frame(const Skeleton& base, const geometry::Mesh& body) 
   Eigen::Vector3d top = torso_point(Z(0.97));
   top.z() = top_z;
   add("head_top", "head", true, top, 0.5);
+}
+
+BodyGuess guess_in_body_frame(const Skeleton& base, const geometry::Mesh& body) {
+  if (body.vertices.size() < 100) input_error("skeleton fit: the body mesh has too few vertices");
+  const auto box = geometry::bounding_box(body.vertices);
+  // The floor: the lowest point, or the table (z = 0) where a hull leaks a little below it.
+  const double z0 = box.lo.z() < 0 && box.lo.z() > -0.1 && box.hi.z() > 0.3 ? 0.0 : box.lo.z();
+  const double H = box.hi.z() - z0;
+  if (!(H > 0.3) || !(H < 4.0))
+    input_error("skeleton fit: the body is " + std::to_string(H) + " m tall; expected a standing person in metres");
+  if (box.size().head<2>().maxCoeff() > 2.5 * H)
+    input_error("skeleton fit: the mesh is " + std::to_string(box.size().head<2>().maxCoeff()) + " m wide and " +
+                std::to_string(H) + " m tall; expected a standing person");
+  BodyGuess out;
+  GuessContext c(base, body, z0, H, out);
+  guess_facing(c);
+  c.S.resize(c.sl.count());
+  tt::parallel_for(1, c.sl.count(), [&](std::size_t k) { c.S[k] = c.sl.section(static_cast<int>(k), out.yaw, c.cell); });
+  if (std::getenv("TT_FIT_DEBUG"))
+    for (int k = 1; k < c.sl.count(); k += 2) {
+      std::fprintf(stderr, "z %.3f:", c.S[k].z - z0);
+      for (const auto& r : c.S[k].regions) std::fprintf(stderr, "  [%.3f %.3f | %.3f..%.3f a%.1f]", r.c.x(), r.c.y(), r.xmin, r.xmax, 1e4 * r.area);
+      std::fprintf(stderr, "\n");
+    }
+  // Midline: the abdomen's centre.
+  {
+    const Section& s = c.S[c.K(0.58)];
+    const int t = largest(s);
+    if (t < 0) input_error("skeleton fit: no body cross-section at hip height");
+    c.mid = 0.5 * (s.regions[t].xmin + s.regions[t].xmax);
+    c.mid = 0.5 * (c.mid + s.regions[t].c.x());
+  }
+  c.reach = 0.05 + 2 * (c.sl.z(2) - c.sl.z(1));
+  const double hip_z = guess_legs(c);
+  for (int side = 0; side < 2; ++side) guess_arm(c, side);
+  guess_spine(c, hip_z);
   return out;
 }
 
