@@ -85,6 +85,68 @@ Eigen::Matrix4d node_local(const tinygltf::Node& n) {
 
 }  // namespace
 
+/// Appends one triangle primitive of the skinned mesh to body.model.rest (posed at the default
+/// pose by its joints, in the table frame W), its joints and weights to vj / vw and its
+/// base-colour texture to body.texture when it has one.
+static void read_primitive(const tinygltf::Model& model, const tinygltf::Primitive& prim, const std::string& pw,
+                    const std::vector<Eigen::Matrix4d>& joint_mat, const Eigen::Matrix4d& W, const Images& images,
+                    RiggedBody& body, std::vector<std::array<int, 4>>& vj, std::vector<std::array<double, 4>>& vw) {
+  geometry::Mesh& mesh = body.model.rest;
+  const int nj = static_cast<int>(joint_mat.size());
+  if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) input_error(pw + ": only triangles are supported");
+  auto attr = [&](const char* name) {
+    const auto it = prim.attributes.find(name);
+    return it == prim.attributes.end() ? -1 : it->second;
+  };
+  if (attr("POSITION") < 0 || attr("JOINTS_0") < 0 || attr("WEIGHTS_0") < 0)
+    input_error(pw + ": needs POSITION, JOINTS_0 and WEIGHTS_0");
+  const auto pos = read_accessor(model, attr("POSITION"), 3, pw + " POSITION");
+  const auto jo = read_accessor(model, attr("JOINTS_0"), 4, pw + " JOINTS_0");
+  const auto we = read_accessor(model, attr("WEIGHTS_0"), 4, pw + " WEIGHTS_0");
+  std::vector<double> uv;
+  if (attr("TEXCOORD_0") >= 0) uv = read_accessor(model, attr("TEXCOORD_0"), 2, pw + " TEXCOORD_0");
+  const int off = static_cast<int>(mesh.vertices.size());
+  const size_t n = pos.size() / 3;
+  for (size_t k = 0; k < n; ++k) {
+    Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
+    std::array<int, 4> j4{};
+    std::array<double, 4> w4{};
+    double sum = 0;
+    for (int c = 0; c < 4; ++c) {
+      j4[c] = static_cast<int>(jo[k * 4 + c]);
+      w4[c] = we[k * 4 + c];
+      if (w4[c] > 0 && (j4[c] < 0 || j4[c] >= nj)) input_error(pw + ": vertex " + std::to_string(k) + ": joint index out of range");
+      if (w4[c] > 0) A += w4[c] * joint_mat[j4[c]], sum += w4[c];
+    }
+    if (!(sum > 0)) input_error(pw + ": vertex " + std::to_string(k) + " has no skin weight");
+    const Eigen::Vector4d p = W * (A / sum) * Eigen::Vector4d(pos[3 * k], pos[3 * k + 1], pos[3 * k + 2], 1.0);
+    mesh.vertices.emplace_back(p.head<3>().cast<float>());
+    if (!uv.empty()) mesh.uvs.emplace_back(static_cast<float>(uv[2 * k]), static_cast<float>(uv[2 * k + 1]));
+    vj.push_back(j4);
+    vw.push_back(w4);
+    body.source_vertex.push_back(static_cast<int>(k));
+  }
+  if (prim.indices >= 0) {
+    const auto idx = read_accessor(model, prim.indices, 1, pw + " indices");
+    for (size_t i = 0; i + 2 < idx.size(); i += 3)
+      mesh.triangles.push_back({off + static_cast<int>(idx[i]), off + static_cast<int>(idx[i + 1]), off + static_cast<int>(idx[i + 2])});
+  } else {
+    for (size_t i = 0; i + 2 < n; i += 3)
+      mesh.triangles.push_back({off + static_cast<int>(i), off + static_cast<int>(i + 1), off + static_cast<int>(i + 2)});
+  }
+  for (const auto& t : mesh.triangles)
+    for (int v : t)
+      if (v < 0 || v >= static_cast<int>(mesh.vertices.size())) input_error(pw + ": index out of range");
+  // Base-colour texture of the primitive's material.
+  if (body.texture.empty() && prim.material >= 0) {
+    const int tex = model.materials[prim.material].pbrMetallicRoughness.baseColorTexture.index;
+    if (tex >= 0 && model.textures[tex].source >= 0) {
+      const auto it = images.decoded.find(model.textures[tex].source);
+      if (it != images.decoded.end()) body.texture = it->second;
+    }
+  }
+}
+
 RiggedBody load_gltf_body(const std::filesystem::path& path) {
   const std::string where = path.string();
   tinygltf::TinyGLTF loader;
@@ -138,60 +200,8 @@ RiggedBody load_gltf_body(const std::filesystem::path& path) {
   std::vector<std::array<double, 4>> vw;
   const auto& gmesh = model.meshes[model.nodes[mesh_node].mesh];
   for (size_t pi = 0; pi < gmesh.primitives.size(); ++pi) {
-    const auto& prim = gmesh.primitives[pi];
-    const std::string pw = where + ": primitive " + std::to_string(pi);
-    if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) input_error(pw + ": only triangles are supported");
-    auto attr = [&](const char* name) {
-      const auto it = prim.attributes.find(name);
-      return it == prim.attributes.end() ? -1 : it->second;
-    };
-    if (attr("POSITION") < 0 || attr("JOINTS_0") < 0 || attr("WEIGHTS_0") < 0)
-      input_error(pw + ": needs POSITION, JOINTS_0 and WEIGHTS_0");
-    const auto pos = read_accessor(model, attr("POSITION"), 3, pw + " POSITION");
-    const auto jo = read_accessor(model, attr("JOINTS_0"), 4, pw + " JOINTS_0");
-    const auto we = read_accessor(model, attr("WEIGHTS_0"), 4, pw + " WEIGHTS_0");
-    std::vector<double> uv;
-    if (attr("TEXCOORD_0") >= 0) uv = read_accessor(model, attr("TEXCOORD_0"), 2, pw + " TEXCOORD_0");
-    const int off = static_cast<int>(mesh.vertices.size());
-    const size_t n = pos.size() / 3;
-    for (size_t k = 0; k < n; ++k) {
-      Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
-      std::array<int, 4> j4{};
-      std::array<double, 4> w4{};
-      double sum = 0;
-      for (int c = 0; c < 4; ++c) {
-        j4[c] = static_cast<int>(jo[k * 4 + c]);
-        w4[c] = we[k * 4 + c];
-        if (w4[c] > 0 && (j4[c] < 0 || j4[c] >= nj)) input_error(pw + ": vertex " + std::to_string(k) + ": joint index out of range");
-        if (w4[c] > 0) A += w4[c] * joint_mat[j4[c]], sum += w4[c];
-      }
-      if (!(sum > 0)) input_error(pw + ": vertex " + std::to_string(k) + " has no skin weight");
-      const Eigen::Vector4d p = W * (A / sum) * Eigen::Vector4d(pos[3 * k], pos[3 * k + 1], pos[3 * k + 2], 1.0);
-      mesh.vertices.emplace_back(p.head<3>().cast<float>());
-      if (!uv.empty()) mesh.uvs.emplace_back(static_cast<float>(uv[2 * k]), static_cast<float>(uv[2 * k + 1]));
-      vj.push_back(j4);
-      vw.push_back(w4);
-      body.source_vertex.push_back(static_cast<int>(k));
-    }
-    if (prim.indices >= 0) {
-      const auto idx = read_accessor(model, prim.indices, 1, pw + " indices");
-      for (size_t i = 0; i + 2 < idx.size(); i += 3)
-        mesh.triangles.push_back({off + static_cast<int>(idx[i]), off + static_cast<int>(idx[i + 1]), off + static_cast<int>(idx[i + 2])});
-    } else {
-      for (size_t i = 0; i + 2 < n; i += 3)
-        mesh.triangles.push_back({off + static_cast<int>(i), off + static_cast<int>(i + 1), off + static_cast<int>(i + 2)});
-    }
-    for (const auto& t : mesh.triangles)
-      for (int v : t)
-        if (v < 0 || v >= static_cast<int>(mesh.vertices.size())) input_error(pw + ": index out of range");
-    // Base-colour texture of the primitive's material.
-    if (body.texture.empty() && prim.material >= 0) {
-      const int tex = model.materials[prim.material].pbrMetallicRoughness.baseColorTexture.index;
-      if (tex >= 0 && model.textures[tex].source >= 0) {
-        const auto it = images.decoded.find(model.textures[tex].source);
-        if (it != images.decoded.end()) body.texture = it->second;
-      }
-    }
+    read_primitive(model, gmesh.primitives[pi], where + ": primitive " + std::to_string(pi), joint_mat, W, images, body,
+                   vj, vw);
   }
   if (!body.texture.empty() && mesh.uvs.size() != mesh.vertices.size()) mesh.uvs.clear();
   float zmin = 1e30f;
