@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include <Eigen/Dense>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/mat4x4.hpp>
 
 namespace tt::ui {
 
@@ -23,19 +25,14 @@ capture::Camera OrbitCamera::camera(int width, int height) const {
   c.height = height;
   const double f = 0.5 * height / std::tan(0.5 * fov_y_deg * kDeg);
   c.K << f, 0, 0.5 * (width - 1), 0, f, 0.5 * (height - 1), 0, 0, 1;
+  // GLM's look-at (GL eye axes: x right, y up, looking down -z), turned into the capture
+  // camera's OpenCV axes (y down, z forward) by negating its second and third rows.
   const Eigen::Vector3d e = eye();
-  const Eigen::Vector3d fwd = (target - e).normalized();
-  Eigen::Vector3d right = fwd.cross(Eigen::Vector3d::UnitZ());
-  if (right.norm() < 1e-9) right = Eigen::Vector3d::UnitX();
-  right.normalize();
-  const Eigen::Vector3d down = fwd.cross(right);
-  Eigen::Matrix3d R;
-  R.row(0) = right.transpose();
-  R.row(1) = down.transpose();
-  R.row(2) = fwd.transpose();
+  const glm::dmat4 gl = glm::lookAt(glm::dvec3(e.x(), e.y(), e.z()), glm::dvec3(target.x(), target.y(), target.z()),
+                                    glm::dvec3(0, 0, 1));
   c.world_to_camera.setIdentity();
-  c.world_to_camera.topLeftCorner<3, 3>() = R;
-  c.world_to_camera.topRightCorner<3, 1>() = -R * e;
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 4; ++k) c.world_to_camera(r, k) = (r == 0 ? 1.0 : -1.0) * gl[k][r];  // glm: column-major
   return c;
 }
 

@@ -6,7 +6,7 @@
 
 #include <Eigen/SparseCholesky>
 
-#include "core/body/mesh_bvh.hpp"
+#include "core/geometry/closest_point.hpp"
 #include "core/body/rig_tools.hpp"
 #include "core/util/error.hpp"
 #include "core/util/parallel.hpp"
@@ -65,7 +65,7 @@ BoneHeatResult bone_heat_weights(const geometry::Mesh& mesh, const Skeleton& s, 
 
 std::vector<Segment> extend_leaf_segments(const geometry::Mesh& mesh, const Skeleton& s, std::vector<Segment> seg) {
   if (mesh.triangles.empty()) return seg;
-  const MeshBvh bvh(mesh);
+  const geometry::TriangleTree bvh(mesh);
   for (int b = 0; b < s.bone_count(); ++b) {
     if (!s.children(b).empty()) continue;
     const Eigen::Vector3d a = seg[b].first, t = seg[b].second;
@@ -124,7 +124,7 @@ BoneHeatResult bone_heat_weights_multi(const geometry::Mesh& mesh, const std::ve
 
   // 1. Nearest visible bones per vertex (H_kk, p_b(k)).
   auto t0 = Clock::now();
-  const MeshBvh bvh(mesh);
+  const geometry::TriangleTree bvh(mesh);
   // Outward normals (flipped when the mesh is inside out): a bone is within reach of a vertex
   // only when it lies on the inner side of the surface there.
   std::vector<geometry::Vec3f> normal = mesh.normals.size() == mesh.vertices.size() ? mesh.normals

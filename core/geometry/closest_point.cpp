@@ -1,6 +1,8 @@
 #include "core/geometry/closest_point.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <numeric>
 #include <random>
 
@@ -107,6 +109,107 @@ float TriangleTree::distance(const Vec3f& p, Vec3f* closest, int* triangle) cons
   if (closest) *closest = best_p;
   if (triangle) *triangle = best_t;
   return std::sqrt(best);
+}
+
+float ray_triangle(const Vec3f& o, const Vec3f& d, const Vec3f& a, const Vec3f& b, const Vec3f& c, bool* on_edge) {
+  // Shear the ray to +z (its largest component), then the edge functions of the triangle
+  // projected along it; each edge's function is the exact negative of its twin's in the
+  // neighbouring triangle, so a ray not exactly on the edge meets one of them only.
+  int kz = 0;
+  if (std::abs(d.y()) > std::abs(d[kz])) kz = 1;
+  if (std::abs(d.z()) > std::abs(d[kz])) kz = 2;
+  int kx = (kz + 1) % 3, ky = (kx + 1) % 3;
+  if (d[kz] < 0) std::swap(kx, ky);  // keep the winding
+  const float sx = d[kx] / d[kz], sy = d[ky] / d[kz], sz = 1.f / d[kz];
+  const Vec3f A = a - o, B = b - o, C = c - o;
+  const float ax = A[kx] - sx * A[kz], ay = A[ky] - sy * A[kz];
+  const float bx = B[kx] - sx * B[kz], by = B[ky] - sy * B[kz];
+  const float cx = C[kx] - sx * C[kz], cy = C[ky] - sy * C[kz];
+  double u = cx * by - cy * bx, v = ax * cy - ay * cx, w = bx * ay - by * ax;
+  if (u == 0 || v == 0 || w == 0) {  // on an edge in single precision: decide in double
+    u = static_cast<double>(cx) * by - static_cast<double>(cy) * bx;
+    v = static_cast<double>(ax) * cy - static_cast<double>(ay) * cx;
+    w = static_cast<double>(bx) * ay - static_cast<double>(by) * ax;
+  }
+  if ((u < 0 || v < 0 || w < 0) && (u > 0 || v > 0 || w > 0)) return -1.f;
+  const double det = u + v + w;
+  if (det == 0) return -1.f;
+  if (on_edge && (u == 0 || v == 0 || w == 0)) *on_edge = true;
+  const double t = (u * (sz * A[kz]) + v * (sz * B[kz]) + w * (sz * C[kz])) / det;
+  return static_cast<float>(t);
+}
+
+template <class F>
+bool TriangleTree::visit_ray(const Vec3f& o, const Vec3f& d, float tmax, F&& leaf) const {
+  if (nodes_.empty()) return false;
+  const Vec3f inv(1.f / d.x(), 1.f / d.y(), 1.f / d.z());
+  int stack[128];
+  int sp = 0;
+  stack[sp++] = 0;
+  while (sp > 0) {
+    const Node& n = nodes_[stack[--sp]];
+    float t0 = 0.f, t1 = tmax;
+    bool miss = false;
+    for (int k = 0; k < 3 && !miss; ++k) {  // slab test, widened a little so no crossing is lost
+      float ta = (n.box.lo[k] - o[k]) * inv[k], tb = (n.box.hi[k] - o[k]) * inv[k];
+      if (std::isnan(ta) || std::isnan(tb)) {  // a ray parallel to the slab, on its plane
+        miss = o[k] < n.box.lo[k] || o[k] > n.box.hi[k];
+        continue;
+      }
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+      miss = t0 > t1 * (1.f + 1e-6f) + 1e-12f;
+    }
+    if (miss) continue;
+    if (n.left < 0) {
+      for (int i = n.first; i < n.first + n.count; ++i)
+        if (leaf(order_[i])) return true;
+    } else {
+      stack[sp++] = n.left;
+      stack[sp++] = n.right;
+    }
+  }
+  return false;
+}
+
+bool TriangleTree::segment_hits(const Vec3f& a, const Vec3f& b, int ignore_vertex, float end_eps) const {
+  const Vec3f d = b - a;
+  return visit_ray(a, d, 1.f, [&](int ti) {
+    const auto& t = mesh_->triangles[ti];
+    if (t[0] == ignore_vertex || t[1] == ignore_vertex || t[2] == ignore_vertex) return false;
+    const float h = ray_triangle(a, d, mesh_->vertices[t[0]], mesh_->vertices[t[1]], mesh_->vertices[t[2]]);
+    return h > 0.f && h < 1.f - end_eps;
+  });
+}
+
+int TriangleTree::ray_crossings(const Vec3f& o, const Vec3f& d) const {
+  Vec3f dir = d;
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    int n = 0;
+    bool on_edge = false;
+    visit_ray(o, dir, std::numeric_limits<float>::infinity(), [&](int ti) {
+      const auto& t = mesh_->triangles[ti];
+      if (ray_triangle(o, dir, mesh_->vertices[t[0]], mesh_->vertices[t[1]], mesh_->vertices[t[2]], &on_edge) > 0.f) ++n;
+      return false;
+    });
+    if (!on_edge) return n;
+    // Exactly through an edge or vertex: turn the direction by a small, fixed amount.
+    const float s = 1e-3f * static_cast<float>(attempt + 1) * dir.norm();
+    dir += Vec3f(s * 0.5773f, -s * 0.3111f, s * 0.7071f);
+  }
+  return 0;
+}
+
+float TriangleTree::ray_first_hit(const Vec3f& o, const Vec3f& d) const {
+  float best = std::numeric_limits<float>::infinity();
+  visit_ray(o, d, std::numeric_limits<float>::infinity(), [&](int ti) {
+    const auto& t = mesh_->triangles[ti];
+    const float h = ray_triangle(o, d, mesh_->vertices[t[0]], mesh_->vertices[t[1]], mesh_->vertices[t[2]]);
+    if (h > 0.f && h < best) best = h;
+    return false;
+  });
+  return best;
 }
 
 DistanceStats distance_stats(const std::vector<float>& d) {

@@ -1,6 +1,7 @@
 #pragma once
-// Point-to-surface distances: an AABB tree over a mesh's triangles with closest-point queries,
-// and one-sided mesh-to-mesh distance statistics (for ground-truth evaluation, paper Fig. 5).
+// The one bounding-volume hierarchy over a mesh's triangles: closest-point queries (ground-truth
+// distances, paper Fig. 5) and ray queries (bone heat's inside and visibility tests) with a
+// watertight ray-triangle test; and one-sided mesh-to-mesh distance statistics.
 #include <memory>
 #include <vector>
 
@@ -14,6 +15,17 @@ class TriangleTree {
   /// Distance from p to the closest point of the surface; also that point and triangle.
   float distance(const Vec3f& p, Vec3f* closest = nullptr, int* triangle = nullptr) const;
 
+  /// True when the open segment from a to b crosses a triangle of the mesh. Triangles that use
+  /// vertex ignore_vertex (-1: none) are skipped, and so are hits within a fraction end_eps of
+  /// the segment's end b (so a segment may end on the surface).
+  bool segment_hits(const Vec3f& a, const Vec3f& b, int ignore_vertex = -1, float end_eps = 1e-4f) const;
+  /// Number of crossings of the ray from o along +d: every crossing of a closed mesh counted
+  /// once, so its parity tells inside from outside. A ray that passes exactly through an edge or
+  /// a vertex is cast again along a slightly turned direction.
+  int ray_crossings(const Vec3f& o, const Vec3f& d) const;
+  /// Smallest t > 0 with o + t d on the mesh, or +inf.
+  float ray_first_hit(const Vec3f& o, const Vec3f& d) const;
+
  private:
   struct Node {
     Box3 box;
@@ -21,11 +33,21 @@ class TriangleTree {
     int first = 0, count = 0;   // triangle range in order_ for leaves
   };
   int build(int first, int count, int depth);
+  /// Calls leaf(triangle) for the triangles of every node the ray o + t d, 0 <= t <= tmax, meets;
+  /// stops early when leaf returns true.
+  template <class F>
+  bool visit_ray(const Vec3f& o, const Vec3f& d, float tmax, F&& leaf) const;
   const Mesh* mesh_;
   std::vector<Node> nodes_;
   std::vector<int> order_;
   std::vector<Vec3f> centroid_;
 };
+
+/// Watertight ray-triangle intersection (Woop, Benthin and Wald 2013): the ray o + t d meets the
+/// triangle (a, b, c) at t (returned), or -1; rays through a shared edge meet exactly one of the
+/// two triangles unless they pass exactly through it, which sets *on_edge (when given).
+float ray_triangle(const Vec3f& o, const Vec3f& d, const Vec3f& a, const Vec3f& b, const Vec3f& c,
+                   bool* on_edge = nullptr);
 
 /// Closest point on triangle (a, b, c) to p.
 Vec3f closest_point_on_triangle(const Vec3f& p, const Vec3f& a, const Vec3f& b, const Vec3f& c);

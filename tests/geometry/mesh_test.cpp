@@ -111,3 +111,27 @@ TEST(ClosestPoint, SurfaceSamplesAreUniformByArea) {
   EXPECT_NEAR(distance_stats(point_distances(s, floor)).mean, 0.5, 0.01);
   EXPECT_GT(surface_distance(m, floor).mean, 0.9);
 }
+
+// The ray queries of the one BVH: inside/outside parity of a closed mesh holds for rays through
+// the diagonal edges that two triangles of a face share and through a cube vertex, where a
+// tolerant test counts the crossing twice; segments and first hits.
+TEST(TriangleTreeRays, ParityThroughSharedEdgesAndVertices) {
+  const Mesh m = cube();
+  const TriangleTree tree(m);
+  // From inside, along directions that pass exactly through a face diagonal (shared edge) or
+  // a corner of the cube: one crossing.
+  const Vec3f c(0.5f, 0.5f, 0.5f);
+  for (const Vec3f& d : {Vec3f(0, 0, 1), Vec3f(0.5f, 0.5f, 0.5f), Vec3f(-0.5f, 0.5f, 0.5f), Vec3f(0.2f, 0.2f, 1.0f),
+                         Vec3f(1.0f, 0.3f, 0.3f)})
+    EXPECT_EQ(tree.ray_crossings(c, d) % 2, 1) << d.transpose();
+  // From outside: even.
+  for (const Vec3f& d : {Vec3f(0, 0, -1), Vec3f(-1.5f, -1.5f, -1.5f), Vec3f(-0.5f, -0.5f, -1.0f)})
+    EXPECT_EQ(tree.ray_crossings(Vec3f(0.5f, 0.5f, 2.0f), d) % 2, 0) << d.transpose();
+  EXPECT_EQ(tree.ray_crossings(Vec3f(1.5f, 1.5f, 1.5f), Vec3f(-1, -1, -1)) % 2, 0);
+  // A ray along the face diagonal from (0,0,0) to (1,1,0) seen from above: through the shared
+  // edge of the bottom face, counted once there and once at the top face.
+  EXPECT_EQ(tree.ray_crossings(Vec3f(0.3f, 0.3f, -1.f), Vec3f(0, 0, 1)), 2);
+  EXPECT_NEAR(tree.ray_first_hit(Vec3f(0.5f, 0.5f, -1.f), Vec3f(0, 0, 1)), 1.0f, 1e-6);
+  EXPECT_TRUE(tree.segment_hits(Vec3f(0.5f, 0.5f, 0.5f), Vec3f(0.5f, 0.5f, 3.f)));
+  EXPECT_FALSE(tree.segment_hits(Vec3f(0.2f, 0.5f, 0.5f), Vec3f(0.8f, 0.5f, 0.5f)));
+}
