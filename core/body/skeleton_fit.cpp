@@ -376,18 +376,12 @@ double guess_legs(GuessContext& c) {
   const Slicer& sl = c.sl;
   const std::vector<Section>& S = c.S;
   BodyGuess& out = c.out;
-  auto Z = [&](double f) { return c.Z(f); };
-  auto K = [&](double f) { return c.K(f); };
-  auto torso_point = [&](double z) { return c.torso_point(z); };
-  auto add = [&](const std::string& name, const std::string& bone, bool tip, const Eigen::Vector3d& p, double w = 1.0) {
-    c.add(name, bone, tip, p, w);
-  };
   std::vector<int> (&leg_region)[2] = c.leg_region;
   std::vector<Eigen::Vector3d> leg[2];
   for (auto& lr : leg_region) lr.assign(sl.count(), -1);
   double crotch = -1;
   {
-    const int ks = K(0.10);
+    const int ks = c.K(0.10);
     Eigen::Vector2d at[2];
     for (int side = 0; side < 2; ++side) {
       const double sigma = side == 0 ? 1.0 : -1.0;
@@ -418,10 +412,10 @@ double guess_legs(GuessContext& c) {
       }
     }
     for (auto& l : leg) std::sort(l.begin(), l.end(), [](const auto& u, const auto& v) { return u.z() < v.z(); });
-    if (crotch < Z(0.30) || crotch > Z(0.65)) {
+    if (crotch < c.Z(0.30) || crotch > c.Z(0.65)) {
       out.warnings.push_back("skeleton fit: the legs join at " + std::to_string(crotch - z0) +
                              " m; using body proportions for the hips");
-      crotch = std::clamp(crotch, Z(0.30), Z(0.50));
+      crotch = std::clamp(crotch, c.Z(0.30), c.Z(0.50));
     }
   }
 
@@ -441,23 +435,23 @@ double guess_legs(GuessContext& c) {
       if (v.empty()) v = L;
       return Eigen::Vector3d(line_at(v, 0, z), line_at(v, 1, z), z);
     };
-    const double zh = std::max(Z(kHip), crotch + 0.02 * H);
+    const double zh = std::max(c.Z(kHip), crotch + 0.02 * H);
     hip_z += 0.5 * zh;
     // The thigh's axis from above the knee to below the crotch, extended up to the hip joint.
     std::vector<Eigen::Vector3d> thigh;
     for (const auto& q : L)
-      if (q.z() > Z(kKnee + 0.05) && q.z() < crotch - 0.03 * H) thigh.push_back(q);
+      if (q.z() > c.Z(kKnee + 0.05) && q.z() < crotch - 0.03 * H) thigh.push_back(q);
     double hip_x = thigh.size() >= 3 ? line_at(thigh, 0, zh) : mid + sigma * 0.05 * H;
     if (sigma * (hip_x - mid) < 0.02 * H || sigma * (hip_x - mid) > 0.10 * H) hip_x = mid + sigma * 0.05 * H;
-    const Eigen::Vector3d ankle = leg_at(Z(2 * kAnkle));
-    add("ankle" + s, "foot" + s, false, {ankle.x(), ankle.y(), Z(kAnkle)});
+    const Eigen::Vector3d ankle = leg_at(c.Z(2 * kAnkle));
+    c.add("ankle" + s, "foot" + s, false, {ankle.x(), ankle.y(), c.Z(kAnkle)});
     {
-      const Section& so = S[K(0.005)];
+      const Section& so = S[c.K(0.005)];
       const int f = nearest(so, ankle.head<2>(), 0.15 * H);
-      if (f >= 0) add("toe" + s, "foot" + s, true, {so.regions[f].c.x(), so.regions[f].ymin + 0.01 * H, z0 + 0.005 * H}, 0.3);
+      if (f >= 0) c.add("toe" + s, "foot" + s, true, {so.regions[f].c.x(), so.regions[f].ymin + 0.01 * H, z0 + 0.005 * H}, 0.3);
     }
-    add("knee" + s, "tibia" + s, false, leg_at(Z(kKnee)));
-    add("hip" + s, "femur" + s, false, {hip_x, torso_point(zh).y(), zh});
+    c.add("knee" + s, "tibia" + s, false, leg_at(c.Z(kKnee)));
+    c.add("hip" + s, "femur" + s, false, {hip_x, c.torso_point(zh).y(), zh});
   }
 
   return hip_z;
@@ -470,13 +464,6 @@ void guess_arm(GuessContext& c, int side) {
   const Slicer& sl = c.sl;
   const std::vector<Section>& S = c.S;
   BodyGuess& out = c.out;
-  auto Z = [&](double f) { return c.Z(f); };
-  auto K = [&](double f) { return c.K(f); };
-  auto torso = [&](int k) { return c.torso(k); };
-  auto torso_point = [&](double z) { return c.torso_point(z); };
-  auto add = [&](const std::string& name, const std::string& bone, bool tip, const Eigen::Vector3d& p, double w = 1.0) {
-    c.add(name, bone, tip, p, w);
-  };
   const std::vector<int> (&leg_region)[2] = c.leg_region;
   const double sigma = side == 0 ? 1.0 : -1.0;
   const std::string s = side == 0 ? "_l" : "_r";
@@ -485,7 +472,7 @@ void guess_arm(GuessContext& c, int side) {
   auto free_limb = [&](int k, int i) {
     const Region& r = S[k].regions[i];
     return r.area >= min_area && !r.spans(mid) && sigma * (r.c.x() - mid) > 0 && i != leg_region[0][k] &&
-           i != leg_region[1][k] && i != torso(k);
+           i != leg_region[1][k] && i != c.torso(k);
   };
   // Chains of separate regions, slice by slice upwards; the arm is the longest.
   std::vector<Eigen::Vector3d> best, cur;
@@ -497,7 +484,7 @@ void guess_arm(GuessContext& c, int side) {
     cur_k.clear();
     cur_r.clear();
   };
-  for (int k = K(0.2); k <= K(0.88); ++k) {
+  for (int k = c.K(0.2); k <= c.K(0.88); ++k) {
     int pick = -1;
     if (!cur.empty()) {
       pick = nearest(S[k], cur.back().head<2>(), reach);
@@ -514,16 +501,16 @@ void guess_arm(GuessContext& c, int side) {
     }
   }
   close();
-  const double zs = Z(kShoulder);
+  const double zs = c.Z(kShoulder);
   if (best.size() < 2) {
     // No free arm: the A-pose by proportions, weakly.
     out.warnings.push_back("skeleton fit: no separate " + which + " arm found in the slices; placing it by body proportions");
-    const Eigen::Vector3d sh(mid + sigma * 0.13 * H, torso_point(zs).y(), zs);
+    const Eigen::Vector3d sh(mid + sigma * 0.13 * H, c.torso_point(zs).y(), zs);
     const double c45 = std::sqrt(0.5);
     const Eigen::Vector3d el = sh + kUpperArm * H * Eigen::Vector3d(sigma * c45, 0, -c45);
-    add("shoulder" + s, "humerus" + s, false, sh, 0.5);
-    add("elbow" + s, "radius" + s, false, el, 0.1);
-    add("wrist" + s, "radius" + s, true, el + kForearm * H * Eigen::Vector3d(sigma * c45, 0, -c45), 0.1);
+    c.add("shoulder" + s, "humerus" + s, false, sh, 0.5);
+    c.add("elbow" + s, "radius" + s, false, el, 0.1);
+    c.add("wrist" + s, "radius" + s, true, el + kForearm * H * Eigen::Vector3d(sigma * c45, 0, -c45), 0.1);
     return;
   }
   // Above the chain the arm has merged with the torso: follow its outer side (the region's
@@ -595,37 +582,32 @@ void guess_arm(GuessContext& c, int side) {
   };
   const double wrist_arc = std::max(0.3 * arc.back(), arc.back() - kHand * H);
   const double elbow_arc = wrist_arc * kUpperArm / (kUpperArm + kForearm);
-  add("shoulder" + s, "humerus" + s, false, shoulder);
-  add("elbow" + s, "radius" + s, false, at_arc(elbow_arc), elbow_arc > seen ? 0.3 : 1.0);
-  add("wrist" + s, "radius" + s, true, at_arc(wrist_arc), wrist_arc > seen ? 0.3 : 1.0);
+  c.add("shoulder" + s, "humerus" + s, false, shoulder);
+  c.add("elbow" + s, "radius" + s, false, at_arc(elbow_arc), elbow_arc > seen ? 0.3 : 1.0);
+  c.add("wrist" + s, "radius" + s, true, at_arc(wrist_arc), wrist_arc > seen ? 0.3 : 1.0);
 }
 
 /// The spine on the torso's centres: root, thorax, neck, head and head top targets.
 void guess_spine(GuessContext& c, double hip_z) {
   const Skeleton& base = c.base;
   const double z0 = c.z0, H = c.H;
-  auto Z = [&](double f) { return c.Z(f); };
-  auto torso_point = [&](double z) { return c.torso_point(z); };
-  auto add = [&](const std::string& name, const std::string& bone, bool tip, const Eigen::Vector3d& p, double w = 1.0) {
-    c.add(name, bone, tip, p, w);
-  };
   const auto M0 = forward_kinematics(base, base.zero_pose());
   const auto j0 = joint_positions(base, M0);
   const int th = require_bone(base, "thorax", "skeleton fit"), nk = require_bone(base, "neck", "skeleton fit");
   const double root_z = hip_z + kRootAboveHip * H;
-  const double neck_z = Z(0.5 * (kShoulder + kChin));
+  const double neck_z = c.Z(0.5 * (kShoulder + kChin));
   const double top_z = z0 + H;
   const double head_z = 0.5 * (neck_z + top_z);
-  add("root", base.bones[0].name, false, torso_point(root_z));
+  c.add("root", base.bones[0].name, false, c.torso_point(root_z));
   // The neck joint at the base of the neck (halfway from the shoulders to the chin), the thorax
   // joint at the skeleton's own fraction of the way from the root up to it.
   const double thorax_frac = std::clamp((j0[th].z() - j0[0].z()) / std::max(1e-6, j0[nk].z() - j0[0].z()), 0.0, 1.0);
-  add("thorax", "thorax", false, torso_point(root_z + thorax_frac * (neck_z - root_z)));
-  add("neck", "neck", false, torso_point(neck_z));
-  add("head", "head", false, torso_point(head_z));
-  Eigen::Vector3d top = torso_point(Z(0.97));
+  c.add("thorax", "thorax", false, c.torso_point(root_z + thorax_frac * (neck_z - root_z)));
+  c.add("neck", "neck", false, c.torso_point(neck_z));
+  c.add("head", "head", false, c.torso_point(head_z));
+  Eigen::Vector3d top = c.torso_point(c.Z(0.97));
   top.z() = top_z;
-  add("head_top", "head", true, top, 0.5);
+  c.add("head_top", "head", true, top, 0.5);
 }
 
 BodyGuess guess_in_body_frame(const Skeleton& base, const geometry::Mesh& body) {

@@ -14,13 +14,10 @@ using Kind = SettingDef::Kind;
 namespace {
 
 template <class T>
-SettingDef number(std::string name, T ProjectSettings::*m, double lo, double hi, std::string help,
-                  std::vector<std::string> stages) {
+SettingDef member(std::string name, T ProjectSettings::*m, Kind kind, std::string help, std::vector<std::string> stages) {
   SettingDef d;
   d.name = std::move(name);
-  d.kind = std::is_integral_v<T> ? Kind::kInt : Kind::kReal;
-  d.min = lo;
-  d.max = hi;
+  d.kind = kind;
   d.help = std::move(help);
   d.stages = std::move(stages);
   d.get = [m](const ProjectSettings& s) { return json(s.*m); };
@@ -28,16 +25,34 @@ SettingDef number(std::string name, T ProjectSettings::*m, double lo, double hi,
   return d;
 }
 
+template <class T>
+SettingDef number(std::string name, T ProjectSettings::*m, double lo, double hi, std::string help,
+                  std::vector<std::string> stages) {
+  SettingDef d = member(std::move(name), m, std::is_integral_v<T> ? Kind::kInt : Kind::kReal, std::move(help), std::move(stages));
+  d.min = lo;
+  d.max = hi;
+  return d;
+}
+
 SettingDef boolean(std::string name, bool ProjectSettings::*m, std::string flag, std::string help,
                    std::vector<std::string> stages) {
+  SettingDef d = member(std::move(name), m, Kind::kBool, std::move(help), std::move(stages));
+  d.flag = std::move(flag);
+  return d;
+}
+
+/// A choice stored as an enum, by its names.
+template <class E>
+SettingDef choice(std::string name, E ProjectSettings::*m, std::vector<std::string> choices, std::string help,
+                  std::vector<std::string> stages, std::string (*to_name)(E), E (*from_name)(const std::string&)) {
   SettingDef d;
   d.name = std::move(name);
-  d.kind = Kind::kBool;
-  d.flag = std::move(flag);
+  d.kind = Kind::kChoice;
+  d.choices = std::move(choices);
   d.help = std::move(help);
   d.stages = std::move(stages);
-  d.get = [m](const ProjectSettings& s) { return json(s.*m); };
-  d.set = [m](ProjectSettings& s, const json& v) { s.*m = v.get<bool>(); };
+  d.get = [m, to_name](const ProjectSettings& s) { return json(to_name(s.*m)); };
+  d.set = [m, from_name](ProjectSettings& s, const json& x) { s.*m = from_name(x.get<std::string>()); };
   return d;
 }
 
@@ -45,28 +60,11 @@ std::vector<SettingDef> make_defs() {
   std::vector<SettingDef> v;
   v.push_back(number("iterations", &ProjectSettings::iterations, 0, 50,
                      "Tracking/refinement iterations", {"refine"}));
-  {
-    SettingDef d;
-    d.name = "optimizer";
-    d.kind = Kind::kChoice;
-    d.choices = {"fast", "powell"};
-    d.help = "Tracking optimiser: fast (Levenberg-Marquardt on a smooth silhouette term) | powell (the paper's)";
-    d.stages = {"track", "final"};
-    d.get = [](const ProjectSettings& s) { return json(track::optimizer_name(s.optimizer)); };
-    d.set = [](ProjectSettings& s, const json& x) { s.optimizer = track::parse_optimizer(x.get<std::string>()); };
-    v.push_back(d);
-  }
-  {
-    SettingDef d;
-    d.name = "backend";
-    d.kind = Kind::kChoice;
-    d.choices = {"cpu", "gl"};
-    d.help = "Silhouette renderer for tracking: cpu | gl";
-    d.stages = {"track", "final"};
-    d.get = [](const ProjectSettings& s) { return json(track::backend_name(s.backend)); };
-    d.set = [](ProjectSettings& s, const json& x) { s.backend = track::parse_backend(x.get<std::string>()); };
-    v.push_back(d);
-  }
+  v.push_back(choice("optimizer", &ProjectSettings::optimizer, {"fast", "powell"},
+                     "Tracking optimiser: fast (Levenberg-Marquardt on a smooth silhouette term) | powell (the paper's)",
+                     {"track", "final"}, track::optimizer_name, track::parse_optimizer));
+  v.push_back(choice("backend", &ProjectSettings::backend, {"cpu", "gl"}, "Silhouette renderer for tracking: cpu | gl",
+                     {"track", "final"}, track::backend_name, track::parse_backend));
   v.push_back(number("voxel_mm", &ProjectSettings::voxel_mm, 0.5, 50.0, "Hull voxel size in millimetres",
                      {"sfs", "initial_hull", "skin", "refine"}));
   v.push_back(number("grow_px", &ProjectSettings::grow_px, 0, 50,
