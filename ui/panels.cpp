@@ -153,6 +153,15 @@ void Studio::draw_skeleton_panel() {
 // ---------------------------------------------------------------- settings
 namespace {
 /// The studio step that runs a pipeline stage ("track_2" -> "track").
+/// The stage kinds whose settings a studio step reads (every kind for the full loop).
+std::vector<std::string> kinds_of_step(const std::string& step) {
+  if (step == "loop") return {"sfs", "initial_hull", "fit", "skin", "track", "refine", "final", "texture"};
+  if (step == "hull") return {"initial_hull"};
+  if (step == "export") return {"texture"};
+  if (step == "check" || step == "segment" || step == "evaluate") return {};
+  return {step};
+}
+
 std::string step_of_stage(const std::string& stage) {
   if (stage == "silhouettes") return "segment";
   if (stage == "initial_hull") return "hull";
@@ -203,14 +212,20 @@ std::set<std::string> Studio::stale_steps() const {
   return out;
 }
 
-void Studio::draw_settings_panel() {
+void Studio::draw_settings_panel(const std::vector<std::string>& kinds) {
   if (!project_) {
     ImGui::TextDisabled("no project is open");
     return;
   }
   const nlohmann::json cur = pipeline::settings_to_json(project_->settings);
   ImGui::BeginDisabled(jobs_.running());
+  int shown = 0;
   for (const auto& d : pipeline::setting_defs()) {
+    const bool read = kinds.empty() || std::any_of(d.stages.begin(), d.stages.end(), [&](const std::string& k) {
+                        return std::find(kinds.begin(), kinds.end(), k) != kinds.end();
+                      });
+    if (!read) continue;
+    ++shown;
     const nlohmann::json& v = cur[d.name];
     ImGui::SetNextItemWidth(120);
     bool changed = false;
@@ -239,6 +254,7 @@ void Studio::draw_settings_panel() {
     if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", d.help.c_str());
     if (changed) set_setting(d.name, text);
   }
+  if (shown == 0) ImGui::TextDisabled("this step reads no setting");
   ImGui::EndDisabled();
 }
 
@@ -256,9 +272,18 @@ void Studio::draw_jobs_panel() {
     if (col % 5 != 0) ImGui::SameLine();
     if (ImGui::Button(label.c_str(), ImVec2(ImGui::GetContentRegionAvail().x > 300 ? 72.f : 60.f, 0))) start_job(step.name);
     ImGui::EndDisabled();
+    // Right click: the settings this step reads.
+    if (ImGui::BeginPopupContextItem(("settings_" + step.name).c_str())) {
+      ImGui::TextDisabled("settings of %s", step.name.c_str());
+      const auto kinds = kinds_of_step(step.name);
+      if (kinds.empty()) ImGui::TextDisabled("this step reads no setting");
+      else draw_settings_panel(kinds);
+      ImGui::EndPopup();
+    }
     if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
-      ImGui::SetTooltip("%s%s%s", step.label.c_str(), available ? "" : "\n", available ? (stale ? "\nstale: the skeleton or a setting it reads changed since it ran" : "")
-                                                                                      : step.missing.c_str());
+      ImGui::SetTooltip("%s%s%s\n(right click: its settings)", step.label.c_str(), available ? "" : "\n",
+                        available ? (stale ? "\nstale: the skeleton or a setting it reads changed since it ran" : "")
+                                  : step.missing.c_str());
     ++col;
   }
   if (ImGui::CollapsingHeader("Settings (project.json)")) draw_settings_panel();

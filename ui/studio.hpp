@@ -139,7 +139,8 @@ class Studio {
   void draw_scrubber();
   void draw_skeleton_panel();
   void draw_jobs_panel();
-  void draw_settings_panel();
+  /// The settings read by these stage kinds (every setting when empty), editable.
+  void draw_settings_panel(const std::vector<std::string>& kinds = {});
   void draw_plots_panel();
   void draw_summary_panel();
   void draw_export_dialog();

@@ -158,9 +158,9 @@ const std::vector<SettingDef>& setting_defs() {
 }
 
 const SettingDef* find_setting(const std::string& name) {
-  for (const auto& d : setting_defs())
-    if (d.name == name) return &d;
-  return nullptr;
+  const auto& defs = setting_defs();
+  const auto it = std::find_if(defs.begin(), defs.end(), [&](const SettingDef& d) { return d.name == name; });
+  return it == defs.end() ? nullptr : &*it;
 }
 
 json settings_to_json(const ProjectSettings& s) {

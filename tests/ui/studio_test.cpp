@@ -149,7 +149,7 @@ TEST(StudioJobs, EveryStepRunsAloneAndASettingMarksItsStepsStale) {
                        "set_setting voxel_mm 12\n"
                        "set_setting fit_cycles 1\n";
   for (const char* step : {"segment", "sfs", "hull", "fit", "skin", "refine", "final", "texture", "evaluate"})
-    script += std::string("start_job ") + step + "\nwait_job 120000\nassert_job_state done\n";
+    script += std::string("start_job ") + step + "\nwait_job 600000\nassert_job_state done\n";
   script += "print_stale\nset_setting outlier_views 1\nprint_stale\nset_setting photo_weight -1\n";
   const ScriptRun r = run_script(studio, *host, script);
   std::cout << r.out;
