@@ -190,14 +190,8 @@ bool Studio::set_setting(const std::string& name, const std::string& value) {
   }
   if (pipeline::settings_to_json(s) == pipeline::settings_to_json(project_->settings)) return true;
   *project_ = pipeline::create_project(project_->root, project_->capture, s);  // rewrites project.json
-  // Every stage of a kind that reads the setting, and all downstream of it, is stale; so is the
-  // full loop.
-  for (const auto& stage : pipeline::stage_names(s)) {
-    const std::string kind = step_of_stage(stage) == "track" || step_of_stage(stage) == "refine" ? step_of_stage(stage) : stage;
-    if (std::find(d->stages.begin(), d->stages.end(), kind) == d->stages.end()) continue;
-    settings_stale_.insert(step_of_stage(stage));
-    for (const auto& x : pipeline::downstream_stages(s, stage)) settings_stale_.insert(step_of_stage(x));
-  }
+  // Every stage that reads the setting, and all downstream of it, is stale; so is the full loop.
+  for (const auto& stage : pipeline::stages_reading(s, name)) settings_stale_.insert(step_of_stage(stage));
   settings_stale_.insert("loop");
   message("setting " + name + " = " + pipeline::settings_to_json(s)[name].dump() + " saved in project.json");
   return true;
