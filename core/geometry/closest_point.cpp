@@ -183,14 +183,15 @@ bool TriangleTree::segment_hits(const Vec3f& a, const Vec3f& b, int ignore_verte
   });
 }
 
-int TriangleTree::ray_crossings(const Vec3f& o, const Vec3f& d) const {
+int TriangleTree::ray_count(const Vec3f& o, const Vec3f& d, bool winding) const {
   Vec3f dir = d;
   for (int attempt = 0; attempt < 8; ++attempt) {
     int n = 0;
     bool on_edge = false;
     visit_ray(o, dir, std::numeric_limits<float>::infinity(), [&](int ti) {
       const auto& t = mesh_->triangles[ti];
-      if (ray_triangle(o, dir, mesh_->vertices[t[0]], mesh_->vertices[t[1]], mesh_->vertices[t[2]], &on_edge) > 0.f) ++n;
+      const Vec3f &a = mesh_->vertices[t[0]], &b = mesh_->vertices[t[1]], &c = mesh_->vertices[t[2]];
+      if (ray_triangle(o, dir, a, b, c, &on_edge) > 0.f) n += !winding || (b - a).cross(c - a).dot(dir) > 0.f ? 1 : -1;
       return false;
     });
     if (!on_edge) return n;
@@ -201,6 +202,10 @@ int TriangleTree::ray_crossings(const Vec3f& o, const Vec3f& d) const {
   return 0;
 }
 
+int TriangleTree::ray_crossings(const Vec3f& o, const Vec3f& d) const { return ray_count(o, d, false); }
+
+int TriangleTree::winding_number(const Vec3f& p) const { return ray_count(p, Vec3f(0.31f, 0.47f, 0.83f), true); }
+
 float TriangleTree::ray_first_hit(const Vec3f& o, const Vec3f& d) const {
   float best = std::numeric_limits<float>::infinity();
   visit_ray(o, d, std::numeric_limits<float>::infinity(), [&](int ti) {
@@ -210,6 +215,27 @@ float TriangleTree::ray_first_hit(const Vec3f& o, const Vec3f& d) const {
     return false;
   });
   return best;
+}
+
+std::vector<char> seen_from_outside(const Mesh& mesh, const std::vector<Vec3f>& points, int directions) {
+  // A Fibonacci sphere of directions; each ray starts 1 mm out along itself (off the surface).
+  std::vector<Vec3f> dirs;
+  const float golden = 2.3999632f;
+  for (int i = 0; i < directions; ++i) {
+    const float z = 1.f - 2.f * (static_cast<float>(i) + 0.5f) / static_cast<float>(directions);
+    const float r = std::sqrt(std::max(0.f, 1.f - z * z));
+    dirs.push_back({r * std::cos(golden * static_cast<float>(i)), r * std::sin(golden * static_cast<float>(i)), z});
+  }
+  const TriangleTree tree(mesh);
+  std::vector<char> seen(points.size(), 0);
+  tt::parallel_for(0, points.size(), [&](size_t k) {
+    for (const Vec3f& d : dirs)
+      if (!std::isfinite(tree.ray_first_hit(points[k] + 1e-3f * d, d))) {
+        seen[k] = 1;
+        return;
+      }
+  });
+  return seen;
 }
 
 DistanceStats distance_stats(const std::vector<float>& d) {

@@ -23,6 +23,10 @@ class TriangleTree {
   /// once, so its parity tells inside from outside. A ray that passes exactly through an edge or
   /// a vertex is cast again along a slightly turned direction.
   int ray_crossings(const Vec3f& o, const Vec3f& d) const;
+  /// How many times the mesh's closed, outward-facing parts enclose p (the crossings of a ray
+  /// from p, +1 leaving, -1 entering): > 0 inside, also where closed parts overlap, whose
+  /// parity would say outside.
+  int winding_number(const Vec3f& p) const;
   /// Smallest t > 0 with o + t d on the mesh, or +inf.
   float ray_first_hit(const Vec3f& o, const Vec3f& d) const;
 
@@ -33,6 +37,7 @@ class TriangleTree {
     int first = 0, count = 0;   // triangle range in order_ for leaves
   };
   int build(int first, int count, int depth);
+  int ray_count(const Vec3f& o, const Vec3f& d, bool winding) const;
   /// Calls leaf(triangle) for the triangles of every node the ray o + t d, 0 <= t <= tmax, meets;
   /// stops early when leaf returns true.
   template <class F>
@@ -65,6 +70,11 @@ DistanceStats distance_stats(const std::vector<float>& d);
 /// proportional to its area, uniform inside it), deterministic in `seed`. Area-weighted
 /// statistics over them do not favour the finely meshed parts of a body (hands, face).
 std::vector<Vec3f> sample_surface(const Mesh& mesh, int count, unsigned long long seed = 1);
+
+/// For every point on (or near) the surface of `mesh`: whether it is seen from outside, i.e. a
+/// ray from it along one of `directions` directions spread over the sphere leaves the mesh
+/// without meeting it. Surface no camera can see (inside a mouth, an ear canal) is not.
+std::vector<char> seen_from_outside(const Mesh& mesh, const std::vector<Vec3f>& points, int directions = 64);
 
 /// Distances from every point to the surface of `to`.
 std::vector<float> point_distances(const std::vector<Vec3f>& points, const Mesh& to);

@@ -84,13 +84,20 @@ GroundTruthDistance ground_truth_distance(const geometry::Mesh& gt, const geomet
                                           const Eigen::VectorXd* theta, int samples) {
   GroundTruthDistance d;
   // The ground truth's vertices and its surface samples against one tree of the model.
-  const std::vector<geometry::Vec3f> on_gt = geometry::sample_surface(gt, samples, 1);
+  const std::vector<geometry::Vec3f> all = geometry::sample_surface(gt, samples, 1);
   std::vector<geometry::Vec3f> queries = gt.vertices;
-  queries.insert(queries.end(), on_gt.begin(), on_gt.end());
-  std::vector<float> to_model = geometry::point_distances(queries, model);
-  d.per_gt_vertex.assign(to_model.begin(), to_model.begin() + static_cast<long>(gt.vertices.size()));
-  to_model.erase(to_model.begin(), to_model.begin() + static_cast<long>(gt.vertices.size()));
+  queries.insert(queries.end(), all.begin(), all.end());
+  std::vector<float> to_all = geometry::point_distances(queries, model);
+  d.per_gt_vertex.assign(to_all.begin(), to_all.begin() + static_cast<long>(gt.vertices.size()));
+  to_all.erase(to_all.begin(), to_all.begin() + static_cast<long>(gt.vertices.size()));
   d.gt_to_model_per_vertex = geometry::distance_stats(d.per_gt_vertex);
+  d.gt_to_model_all_surface = geometry::distance_stats(to_all);
+  const std::vector<char> seen = geometry::seen_from_outside(gt, all);
+  std::vector<geometry::Vec3f> on_gt;
+  std::vector<float> to_model;
+  for (size_t i = 0; i < all.size(); ++i)
+    if (seen[i]) on_gt.push_back(all[i]), to_model.push_back(to_all[i]);
+  d.outer_share = all.empty() ? 1.0 : static_cast<double>(on_gt.size()) / static_cast<double>(all.size());
   d.gt_to_model = geometry::distance_stats(to_model);
   d.model_to_gt = geometry::distance_stats(geometry::point_distances(geometry::sample_surface(model, samples, 2), gt));
   if (!skeleton || !theta || on_gt.empty()) return d;
@@ -116,7 +123,8 @@ nlohmann::json stats_mm(const geometry::DistanceStats& s) {
 
 nlohmann::json distance_json_mm(const GroundTruthDistance& d) {
   return {{"gt_to_model", stats_mm(d.gt_to_model)}, {"model_to_gt", stats_mm(d.model_to_gt)},
-          {"gt_to_model_per_vertex", stats_mm(d.gt_to_model_per_vertex)}};
+          {"gt_to_model_all_surface", stats_mm(d.gt_to_model_all_surface)},
+          {"gt_to_model_per_vertex", stats_mm(d.gt_to_model_per_vertex)}, {"outer_share", d.outer_share}};
 }
 
 nlohmann::json parts_json_mm(const GroundTruthDistance& d) {

@@ -34,7 +34,11 @@ std::vector<BodyPart> label_body_parts(const std::vector<geometry::Vec3f>& point
 /// The statistics are area-weighted: taken over points spread uniformly over each surface, so
 /// that finely meshed parts (a body's hands, face) do not outweigh the rest.
 struct GroundTruthDistance {
-  geometry::DistanceStats gt_to_model, model_to_gt;  // metres, area-weighted
+  /// Metres, area-weighted. gt_to_model and the parts are over the surface seen from outside
+  /// (geometry::seen_from_outside: a silhouette, or any camera, never sees the inside of a mouth
+  /// or an ear canal); gt_to_model_all_surface over all of it.
+  geometry::DistanceStats gt_to_model, model_to_gt, gt_to_model_all_surface;
+  double outer_share = 1;  // of the ground-truth surface seen from outside
   geometry::DistanceStats gt_to_model_per_vertex;    // metres, over the ground truth's vertices
   std::vector<float> per_gt_vertex;                  // metres, for the coloured PLY
   struct Part {
@@ -51,7 +55,8 @@ GroundTruthDistance ground_truth_distance(const geometry::Mesh& gt, const geomet
                                           const body::Skeleton* skeleton = nullptr,
                                           const Eigen::VectorXd* theta = nullptr, int samples = 100000);
 
-/// {gt_to_model, model_to_gt, gt_to_model_per_vertex: {mean, p90, max}} in millimetres.
+/// {gt_to_model, model_to_gt, gt_to_model_all_surface, gt_to_model_per_vertex: {mean, p90, max}}
+/// in millimetres, and outer_share.
 nlohmann::json distance_json_mm(const GroundTruthDistance& d);
 /// {hands: {mean, p90, max, area_share, completeness}, ...} in millimetres; null without parts.
 nlohmann::json parts_json_mm(const GroundTruthDistance& d);

@@ -6,6 +6,7 @@
 
 #include "core/body/bone_heat.hpp"
 #include "core/body/default_skeleton.hpp"
+#include "core/body/limb_proxy.hpp"
 #include "core/body/skeleton_fit.hpp"
 #include "core/geometry/ply_io.hpp"
 #include "core/geometry/simplify.hpp"
@@ -87,6 +88,15 @@ void set_masks(const RunState& r, track::TrackInput& in, const silhouette::Silho
 }
 
 std::string iter_name(const char* kind, int k) { return std::string(kind) + "_" + std::to_string(k); }
+
+/// The model tracked and refined: r.model with capsules on the limb bones it lost, tested at
+/// the pose it was skinned at (ProjectSettings::limb_proxies); their bones' names into *bones.
+body::SkinnedModel with_proxies(const RunState& r, json* bones) {
+  if (!r.S.limb_proxies) return r.model;
+  const auto proxies = body::missing_limbs(r.model, r.skinned_at);
+  if (bones) *bones = body::proxy_bone_names(r.model.skeleton, proxies);
+  return body::with_limb_proxies(r.model, proxies);
+}
 
 }  // namespace
 
@@ -268,6 +278,7 @@ void stage_skin(RunState& r) {
           });
   r.timing["skin"] = since(t0);
   r.poses.assign(static_cast<size_t>(r.T), r.placed.pose);
+  r.skinned_at = r.placed.pose;
   r.snapshot("skin", 0);
   // What every tracking sees: the reconstruct views' exact silhouettes.
   r.tin.cameras = r.cap.cameras;
@@ -299,19 +310,22 @@ void stage_track(RunState& r, int k) {
                    "iteration " + std::to_string(k) + (grown_pass ? ", grown silhouettes: " : ": ") + p.message);
     };
     track::TrackResult tr;
+    json proxies = json::array();
+    const body::SkinnedModel model = with_proxies(r, &proxies);
+    timing["limb_proxies"] = proxies;
     if (grown_pass) {
       // The initial model is the hull of grown silhouettes, a few pixels fatter than the subject
       // everywhere; tracked against the exact silhouettes its fat outline pulls the poses
       // towards wherever it sticks out least. So the first tracking is against silhouettes
       // grown as much as the hull's. The report's energies are against the exact silhouettes.
-      const track::TrackProblem exact(r.model, r.tin, r.topt.weights, r.topt.backend);
+      const track::TrackProblem exact(model, r.tin, r.topt.weights, r.topt.backend);
       r.initial_energy = exact.energy(r.poses);
       track::TrackInput tg = r.tin;
       set_masks(r, tg, r.grown());
-      tr = track::track(r.model, tg, r.poses, r.topt, sub);
+      tr = track::track(model, tg, r.poses, r.topt, sub);
       tr.final = exact.energy(tr.poses, &tr.final_sil_per_frame);
     } else {
-      tr = track::track(r.model, r.tin, r.poses, r.topt, sub);
+      tr = track::track(model, r.tin, r.poses, r.topt, sub);
     }
     r.poses = tr.poses;
     if (k == 1 && !r.initial_energy) r.initial_energy = tr.initial;
@@ -350,7 +364,10 @@ void stage_refine(RunState& r, int k) {
     refine::RefineOptions ropt;
     ropt.outlier_views = r.S.outlier_views;
     const silhouette::SilhouetteSet carve_sils = grow > 0.25 ? grown_set(r.sils, grow) : r.sils;
-    geometry::Mesh refined = hull::extract(refine::bone_pieces(r.model, r.poses, r.cap, carve_sils, ropt), r.hopt, r.ctx);
+    json proxies = json::array();
+    const body::SkinnedModel carved_by = with_proxies(r, &proxies);
+    out["limb_proxies"] = proxies;
+    geometry::Mesh refined = hull::extract(refine::bone_pieces(carved_by, r.poses, r.cap, carve_sils, ropt), r.hopt, r.ctx);
     out["refine_hull"] = since(t0);
     if (k == r.S.iterations && r.S.skinned_carve_px > 0) {
       // The last union is carved by the skinned model itself at the poses just tracked with
@@ -359,7 +376,7 @@ void stage_refine(RunState& r, int k) {
       refine::SkinnedCarveOptions co;
       co.voxel_m = r.hopt.voxel_m;
       co.tol_px = r.S.skinned_carve_px;
-      const refine::SkinnedCarveResult cr = refine::skinned_carve(refined, r.model, r.poses, r.cap, carve_sils, co, r.ctx);
+      const refine::SkinnedCarveResult cr = refine::skinned_carve(refined, carved_by, r.poses, r.cap, carve_sils, co, r.ctx);
       out["skinned_carve"] = {{"seconds", cr.seconds}, {"inside_voxels", cr.inside_voxels}, {"carved_voxels", cr.carved_voxels}};
       refined = cr.mesh;
     }
@@ -383,6 +400,7 @@ void stage_refine(RunState& r, int k) {
     write_json_atomic(dir / "refine.json", out);
     timing.update(out);
   });
+  r.skinned_at = r.poses.at(0);
   r.snapshot("refine", k);
 }
 

@@ -56,6 +56,7 @@ struct RunState {
   PlacedSkeleton placed;
   body::SkinnedModel model;
   std::vector<Eigen::VectorXd> poses;
+  Eigen::VectorXd skinned_at;  // the pose the model was skinned at (frame 0 of its hull)
   track::TrackInput tin;
   track::TrackOptions topt;
   std::optional<track::EnergyTerms> initial_energy;  // the placed poses' (first tracking)

@@ -85,6 +85,11 @@ std::vector<SettingDef> make_defs() {
                       "Track the first iteration's initial hull against silhouettes grown like the hull's (the flag: "
                       "against the exact silhouettes, the paper's)",
                       {"track"}));
+  v.push_back(boolean("limb_proxies", &ProjectSettings::limb_proxies, "no-limb-proxies",
+                      "Where a limb bone runs outside the model (a forearm or hand carved away), track and refine with "
+                      "a capsule on it, so that the silhouettes can pull the limb and carve it back (the flag: the "
+                      "paper's model only)",
+                      {"track", "refine"}));
   v.push_back(number("outlier_views", &ProjectSettings::outlier_views, 0, 15,
                      "Refinement: views of a bone a point may fall outside of and still be kept (0: the exact hull)",
                      {"refine"}));

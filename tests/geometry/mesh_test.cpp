@@ -135,3 +135,31 @@ TEST(TriangleTreeRays, ParityThroughSharedEdgesAndVertices) {
   EXPECT_TRUE(tree.segment_hits(Vec3f(0.5f, 0.5f, 0.5f), Vec3f(0.5f, 0.5f, 3.f)));
   EXPECT_FALSE(tree.segment_hits(Vec3f(0.2f, 0.5f, 0.5f), Vec3f(0.8f, 0.5f, 0.5f)));
 }
+
+// The winding number counts how many closed parts enclose a point: two overlapping cubes
+// enclose their common corner region twice (where the crossings' parity says outside).
+TEST(TriangleTreeRays, WindingNumberOfOverlappingParts) {
+  Mesh m = cube();
+  const Mesh second = transformed(cube(), Eigen::Affine3f(Eigen::Translation3f(0.5f, 0.5f, 0.5f)).matrix());
+  const int base = static_cast<int>(m.vertices.size());
+  m.vertices.insert(m.vertices.end(), second.vertices.begin(), second.vertices.end());
+  for (const auto& t : second.triangles) m.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  const TriangleTree tree(m);
+  EXPECT_EQ(tree.winding_number(Vec3f(0.2f, 0.2f, 0.2f)), 1);
+  EXPECT_EQ(tree.winding_number(Vec3f(0.75f, 0.75f, 0.75f)), 2);
+  EXPECT_EQ(tree.winding_number(Vec3f(1.3f, 1.3f, 1.3f)), 1);
+  EXPECT_EQ(tree.winding_number(Vec3f(2.f, 0.2f, 0.2f)), 0);
+}
+
+// A surface enclosed by another (a cube inside a cube, like the inside of a mouth) is not seen
+// from outside; the enclosing one is.
+TEST(TriangleTreeRays, SeenFromOutsideLeavesEnclosedSurfaceOut) {
+  Mesh m = cube();
+  const Mesh inner = transformed(cube(), (Eigen::Affine3f(Eigen::Translation3f(0.25f, 0.25f, 0.25f)) * Eigen::Scaling(0.5f)).matrix());
+  const int base = static_cast<int>(m.vertices.size());
+  m.vertices.insert(m.vertices.end(), inner.vertices.begin(), inner.vertices.end());
+  for (const auto& t : inner.triangles) m.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  const std::vector<Vec3f> pts = {{0.5f, 0.5f, 0.f}, {1.f, 0.3f, 0.6f}, {0.5f, 0.5f, 0.25f}, {0.75f, 0.4f, 0.5f}};
+  const std::vector<char> seen = seen_from_outside(m, pts);
+  EXPECT_EQ(seen, (std::vector<char>{1, 1, 0, 0}));
+}
