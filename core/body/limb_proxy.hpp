@@ -11,15 +11,16 @@
 namespace tt::body {
 
 struct LimbProxyOptions {
-  double min_length_m = 0.12;      // bones shorter than this (hips, clavicles, feet) get none
+  double min_length_m = 0.12;      // bones shorter than this (the default skeleton's hips) get none
   double radius_fraction = 0.13;   // capsule radius as a share of the bone's length...
   double min_radius_m = 0.02;      // ...within these limits
   double max_radius_m = 0.05;
   /// Leaf bones whose name starts with one of these run on past their tip by leaf_extension of
   /// their length, narrowing to leaf_tip_taper of the radius: the default skeleton's forearms
-  /// end at the wrist and carry the hand beyond it.
+  /// end at the wrist and carry the hand beyond it, to the fingertips at 1.7 (a hand is about
+  /// 0.74 of a forearm: Winter, 0.108 against 0.146 of the stature).
   std::vector<std::string> extended_leaves = {"radius"};
-  double leaf_extension = 1.4;
+  double leaf_extension = 1.7;
   double leaf_tip_taper = 0.7;
   int samples = 12;                // points along the bone tested against the model's surface
 };
