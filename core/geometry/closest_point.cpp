@@ -227,10 +227,11 @@ std::vector<char> seen_from_outside(const Mesh& mesh, const std::vector<Vec3f>& 
     dirs.push_back({r * std::cos(golden * static_cast<float>(i)), r * std::sin(golden * static_cast<float>(i)), z});
   }
   const TriangleTree tree(mesh);
+  const float reach = 2.f * bounding_box(mesh.vertices).size().norm() + 1.f;  // past the whole mesh
   std::vector<char> seen(points.size(), 0);
   tt::parallel_for(0, points.size(), [&](size_t k) {
     for (const Vec3f& d : dirs)
-      if (!std::isfinite(tree.ray_first_hit(points[k] + 1e-3f * d, d))) {
+      if (!tree.segment_hits(points[k] + 1e-3f * d, points[k] + reach * d)) {
         seen[k] = 1;
         return;
       }
