@@ -89,10 +89,12 @@ void set_masks(const RunState& r, track::TrackInput& in, const silhouette::Silho
 
 std::string iter_name(const char* kind, int k) { return std::string(kind) + "_" + std::to_string(k); }
 
-/// The model tracked and refined: r.model with capsules on the limb bones it lost, tested at
-/// the pose it was skinned at (ProjectSettings::limb_proxies); their bones' names into *bones.
+/// The model tracked and refined: where the subject moved, r.model with capsules on the limb
+/// bones it lost, tested at the pose it was skinned at (ProjectSettings::limb_proxies); their
+/// bones' names into *bones. A still subject's hull of every frame has lost no limb, and a
+/// bone the skeleton fit put beside its limb would get a capsule in empty space.
 body::SkinnedModel with_proxies(const RunState& r, json* bones) {
-  if (!r.S.limb_proxies) return r.model;
+  if (!r.S.limb_proxies || !r.moved) return r.model;
   const auto proxies = body::missing_limbs(r.model, r.skinned_at);
   if (bones) *bones = body::proxy_bone_names(r.model.skeleton, proxies);
   return body::with_limb_proxies(r.model, proxies);
