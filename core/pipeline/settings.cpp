@@ -86,7 +86,7 @@ std::vector<SettingDef> make_defs() {
                       "against the exact silhouettes, the paper's)",
                       {"track"}));
   v.push_back(boolean("limb_proxies", &ProjectSettings::limb_proxies, "no-limb-proxies",
-                      "Where a limb bone runs outside the model (a forearm or hand carved away), track and refine with "
+                      "Where the subject moved and a limb bone runs outside the model (a forearm or hand carved away), track and refine with "
                       "a capsule on it, so that the silhouettes can pull the limb and carve it back (the flag: the "
                       "paper's model only)",
                       {"track", "refine"}));
