@@ -80,39 +80,54 @@ std::vector<BodyPart> label_body_parts(const std::vector<geometry::Vec3f>& point
   return out;
 }
 
-GroundTruthDistance ground_truth_distance(const geometry::Mesh& gt, const geometry::Mesh& model, const body::Skeleton* skeleton,
-                                          const Eigen::VectorXd* theta, int samples) {
+GroundTruthSamples ground_truth_samples(const geometry::Mesh& gt, const body::Skeleton* skeleton, const Eigen::VectorXd* theta,
+                                        int samples) {
+  GroundTruthSamples g;
+  g.gt = &gt;
+  g.samples = samples;
+  g.all = geometry::sample_surface(gt, samples, 1);
+  g.seen = geometry::seen_from_outside(gt, g.all);
+  std::vector<geometry::Vec3f> outer;
+  for (size_t i = 0; i < g.all.size(); ++i)
+    if (g.seen[i]) outer.push_back(g.all[i]);
+  if (skeleton && theta && !outer.empty()) g.part = label_body_parts(outer, *skeleton, *theta);
+  return g;
+}
+
+GroundTruthDistance ground_truth_distance(const GroundTruthSamples& g, const geometry::Mesh& model) {
   GroundTruthDistance d;
+  const geometry::Mesh& gt = *g.gt;
   // The ground truth's vertices and its surface samples against one tree of the model.
-  const std::vector<geometry::Vec3f> all = geometry::sample_surface(gt, samples, 1);
   std::vector<geometry::Vec3f> queries = gt.vertices;
-  queries.insert(queries.end(), all.begin(), all.end());
+  queries.insert(queries.end(), g.all.begin(), g.all.end());
   std::vector<float> to_all = geometry::point_distances(queries, model);
   d.per_gt_vertex.assign(to_all.begin(), to_all.begin() + static_cast<long>(gt.vertices.size()));
   to_all.erase(to_all.begin(), to_all.begin() + static_cast<long>(gt.vertices.size()));
   d.gt_to_model_per_vertex = geometry::distance_stats(d.per_gt_vertex);
   d.gt_to_model_all_surface = geometry::distance_stats(to_all);
-  const std::vector<char> seen = geometry::seen_from_outside(gt, all);
-  std::vector<geometry::Vec3f> on_gt;
-  std::vector<float> to_model;
-  for (size_t i = 0; i < all.size(); ++i)
-    if (seen[i]) on_gt.push_back(all[i]), to_model.push_back(to_all[i]);
-  d.outer_share = all.empty() ? 1.0 : static_cast<double>(on_gt.size()) / static_cast<double>(all.size());
+  std::vector<float> to_model;  // of the samples seen from outside
+  for (size_t i = 0; i < g.all.size(); ++i)
+    if (g.seen[i]) to_model.push_back(to_all[i]);
+  d.outer_share = g.all.empty() ? 1.0 : static_cast<double>(to_model.size()) / static_cast<double>(g.all.size());
   d.gt_to_model = geometry::distance_stats(to_model);
-  d.model_to_gt = geometry::distance_stats(geometry::point_distances(geometry::sample_surface(model, samples, 2), gt));
-  if (!skeleton || !theta || on_gt.empty()) return d;
-  const std::vector<BodyPart> part = label_body_parts(on_gt, *skeleton, *theta);
+  d.model_to_gt = geometry::distance_stats(geometry::point_distances(geometry::sample_surface(model, g.samples, 2), gt));
+  if (g.part.empty()) return d;
   std::vector<std::vector<float>> by_part(kBodyPartCount);
-  for (size_t i = 0; i < on_gt.size(); ++i) by_part[static_cast<size_t>(part[i])].push_back(to_model[i]);
+  for (size_t i = 0; i < to_model.size(); ++i) by_part[static_cast<size_t>(g.part[i])].push_back(to_model[i]);
   for (const auto& v : by_part) {
     GroundTruthDistance::Part p;
     p.gt_to_model = geometry::distance_stats(v);
-    p.area_share = static_cast<double>(v.size()) / static_cast<double>(on_gt.size());
+    p.area_share = static_cast<double>(v.size()) / static_cast<double>(to_model.size());
     const auto near = std::count_if(v.begin(), v.end(), [](float x) { return x <= kCompleteWithinM; });
     p.completeness = v.empty() ? 1.0 : static_cast<double>(near) / static_cast<double>(v.size());
     d.parts.push_back(p);
   }
   return d;
+}
+
+GroundTruthDistance ground_truth_distance(const geometry::Mesh& gt, const geometry::Mesh& model, const body::Skeleton* skeleton,
+                                          const Eigen::VectorXd* theta, int samples) {
+  return ground_truth_distance(ground_truth_samples(gt, skeleton, theta, samples), model);
 }
 
 namespace {

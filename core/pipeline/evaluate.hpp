@@ -49,6 +49,20 @@ struct GroundTruthDistance {
   std::vector<Part> parts;  // by BodyPart; empty when no skeleton was given
 };
 constexpr double kCompleteWithinM = 0.01;
+/// The ground truth's side of the measure, made once for every model measured against it: its
+/// uniform surface samples, which of them are seen from outside, and the parts of those (empty
+/// without a skeleton). Keeps a pointer to gt.
+struct GroundTruthSamples {
+  const geometry::Mesh* gt = nullptr;
+  int samples = 0;
+  std::vector<geometry::Vec3f> all;
+  std::vector<char> seen;       // of all
+  std::vector<BodyPart> part;   // of the samples seen, in order
+};
+GroundTruthSamples ground_truth_samples(const geometry::Mesh& gt, const body::Skeleton* skeleton = nullptr,
+                                        const Eigen::VectorXd* theta = nullptr, int samples = 100000);
+GroundTruthDistance ground_truth_distance(const GroundTruthSamples& g, const geometry::Mesh& model);
+
 /// `skeleton` and `theta` (the ground truth's own, at the mesh's frame) label the parts; without
 /// them `parts` stays empty.
 GroundTruthDistance ground_truth_distance(const geometry::Mesh& gt, const geometry::Mesh& model,

@@ -67,8 +67,9 @@ json evaluate_models(const capture::Capture& cap, const geometry::Mesh& sfs, con
     const bool labelled = gs && !gp.empty();
     const body::Skeleton* gsk = labelled ? &*gs : nullptr;
     const Eigen::VectorXd* gp0 = labelled ? &gp[0] : nullptr;
-    const GroundTruthDistance ds = ground_truth_distance(gt, sfs, gsk, gp0);
-    const GroundTruthDistance dr = ground_truth_distance(gt, model0, gsk, gp0);
+    const GroundTruthSamples on_gt = ground_truth_samples(gt, gsk, gp0);
+    const GroundTruthDistance ds = ground_truth_distance(on_gt, sfs);
+    const GroundTruthDistance dr = ground_truth_distance(on_gt, model0);
     g["distance_mm"] = {{"sfs", distance_json_mm(ds)}, {"refined", distance_json_mm(dr)}};
     g["parts_mm"] = {{"sfs", parts_json_mm(ds)}, {"refined", parts_json_mm(dr)},
                      {"complete_within_mm", kCompleteWithinM * 1000.0}};
