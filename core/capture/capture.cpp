@@ -1,5 +1,7 @@
 #include "core/capture/capture.hpp"
 
+#include "core/capture/intrinsics_file.hpp"
+
 #include <cmath>
 #include <iomanip>
 #include <regex>
@@ -184,17 +186,26 @@ Capture read_capture(const fs::path& folder) {
       else if (r == "holdout") cam.role = CameraRole::kHoldout;
       else ctx.fail(where + ".role", "expected \"reconstruct\" or \"holdout\"");
     }
-    const double w = number(ctx, key(ctx, cj, "width", where), where + ".width");
-    const double h = number(ctx, key(ctx, cj, "height", where), where + ".height");
-    if (w < 1 || h < 1 || w != std::floor(w) || h != std::floor(h))
-      ctx.fail(where + ".width/height", "expected positive integers");
-    cam.width = static_cast<int>(w);
-    cam.height = static_cast<int>(h);
-    cam.K = matrix<3, 3>(ctx, key(ctx, cj, "K", where), where + ".K");
+    // K, distortion and the image size inline, or from an OpenCV intrinsics file.
+    const bool from_file = cj.contains("intrinsics");
+    if (from_file) {
+      if (!cj["intrinsics"].is_string()) ctx.fail(where + ".intrinsics", "expected a file name (relative to the capture)");
+      read_intrinsics_file(folder / cj["intrinsics"].get<std::string>(), cam);
+    }
+    if (!from_file || cj.contains("width") || cj.contains("height")) {
+      const double w = number(ctx, key(ctx, cj, "width", where), where + ".width");
+      const double h = number(ctx, key(ctx, cj, "height", where), where + ".height");
+      if (w < 1 || h < 1 || w != std::floor(w) || h != std::floor(h))
+        ctx.fail(where + ".width/height", "expected positive integers");
+      cam.width = static_cast<int>(w);
+      cam.height = static_cast<int>(h);
+    }
+    if (cam.width < 1) ctx.fail(where + ".intrinsics", "the file gives no image size: give width and height");
+    if (!from_file) cam.K = matrix<3, 3>(ctx, key(ctx, cj, "K", where), where + ".K");
     if (cam.K(0, 0) <= 0 || cam.K(1, 1) <= 0 || cam.K(1, 0) != 0 || cam.K(2, 0) != 0 || cam.K(2, 1) != 0 ||
         cam.K(2, 2) != 1)
       ctx.fail(where + ".K", "expected [[fx, s, cx], [0, fy, cy], [0, 0, 1]] with fx, fy > 0");
-    if (cj.contains("distortion") && !cj["distortion"].is_null()) {
+    if (!from_file && cj.contains("distortion") && !cj["distortion"].is_null()) {
       const json& d = cj["distortion"];
       if (!d.is_array() || !(d.size() == 4 || d.size() == 5 || d.size() == 8 || d.size() == 12))
         ctx.fail(where + ".distortion", "expected 4, 5, 8 or 12 coefficients");

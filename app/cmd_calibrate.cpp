@@ -1,0 +1,172 @@
+// turntable calibrate intrinsics|stereo: cameras from pictures of a calibration board.
+#include <cstdio>
+#include <iostream>
+#include <optional>
+
+#include <nlohmann/json.hpp>
+
+#include "app/command.hpp"
+#include "core/calib/calibrate.hpp"
+#include "core/util/error.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct BoardArgs {
+  std::string size = "9x6", dictionary = "4x4_50";
+  double square = 0.025, marker = 0;
+  bool charuco = false;
+
+  tt::calib::BoardSpec spec() const {
+    tt::calib::BoardSpec b;
+    b.kind = charuco ? tt::calib::BoardSpec::Kind::kCharuco : tt::calib::BoardSpec::Kind::kChessboard;
+    b.size = tt::calib::parse_board_size(size);
+    if (!(square > 0)) tt::input_error("--square must be positive (metres)");
+    b.square_m = square;
+    b.marker_m = marker;
+    b.dictionary = dictionary;
+    return b;
+  }
+};
+
+void add_board_options(CLI::App& app, BoardArgs& b) {
+  app.add_option("--board", b.size, "Chessboard inner corners, or ChArUco squares, COLSxROWS")->capture_default_str();
+  app.add_option("--square", b.square, "Square side in metres")->capture_default_str();
+  app.add_flag("--charuco", b.charuco, "The board is a ChArUco board (--board counts its squares)");
+  app.add_option("--marker", b.marker, "ChArUco marker side in metres (default 0.75 of the square)");
+  app.add_option("--dictionary", b.dictionary, "ChArUco ArUco dictionary")->capture_default_str();
+}
+
+json matrix_json(const cv::Mat& m) {
+  json rows = json::array();
+  for (int r = 0; r < m.rows; ++r) {
+    json row = json::array();
+    for (int c = 0; c < m.cols; ++c) row.push_back(m.at<double>(r, c));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+json views_json(const std::vector<tt::calib::ViewReport>& views) {
+  json a = json::array();
+  for (const auto& v : views) {
+    json j = {{"image", v.name}, {"used", v.used}};
+    if (v.used) j.update({{"corners", v.corners}, {"rms_px", v.rms_px}});
+    else j["skipped"] = v.why;
+    a.push_back(j);
+  }
+  return a;
+}
+
+json intrinsics_json(const tt::calib::Intrinsics& c) {
+  return {{"width", c.size.width}, {"height", c.size.height}, {"K", matrix_json(c.K)},
+          {"distortion", matrix_json(c.dist)[0]}, {"rms_px", c.rms}};
+}
+
+void print_skipped(const std::vector<tt::calib::ViewReport>& views) {
+  for (const auto& v : views)
+    if (!v.used) std::fprintf(stderr, "skipped %s: %s\n", v.name.c_str(), v.why.c_str());
+}
+
+struct IntrinsicsArgs {
+  std::vector<std::string> images;
+  std::string out;
+  BoardArgs board;
+  tt::calib::IntrinsicsOptions opt;
+  bool json = false, quiet = false;
+};
+
+int run_intrinsics(const IntrinsicsArgs& a) {
+  std::vector<fs::path> files(a.images.begin(), a.images.end());
+  const auto job = tt::app::cli_job(a.quiet);
+  const auto r = tt::calib::calibrate_intrinsics(files, a.board.spec(), a.opt, job);
+  tt::app::end_progress();
+  tt::calib::write_intrinsics(a.out, r.camera);
+  print_skipped(r.views);
+  const auto& K = r.camera.K;
+  if (a.json) {
+    json j = intrinsics_json(r.camera);
+    j.update({{"out", a.out}, {"views", views_json(r.views)}});
+    std::cout << j.dump(2) << "\n";
+  } else {
+    int used = 0;
+    for (const auto& v : r.views) used += v.used;
+    std::printf("%d of %zu views used; RMS reprojection error %.3f px\n", used, r.views.size(), r.camera.rms);
+    std::printf("fx %.2f  fy %.2f  cx %.2f  cy %.2f\n", K.at<double>(0, 0), K.at<double>(1, 1), K.at<double>(0, 2),
+                K.at<double>(1, 2));
+    std::printf("wrote %s\n", a.out.c_str());
+  }
+  return 0;
+}
+
+struct StereoArgs {
+  std::string pairs, left_intr, right_intr, out;
+  std::vector<std::string> left, right;
+  BoardArgs board;
+  bool json = false, quiet = false;
+};
+
+int run_stereo(const StereoArgs& a) {
+  std::vector<fs::path> left(a.left.begin(), a.left.end()), right(a.right.begin(), a.right.end());
+  if (!a.pairs.empty()) tt::calib::read_pair_list(a.pairs, left, right);
+  if (left.empty()) tt::input_error("calibrate stereo: give --pairs LIST or --left IMAGES... --right IMAGES...");
+  std::optional<tt::calib::Intrinsics> li, ri;
+  if (!a.left_intr.empty()) li = tt::calib::read_intrinsics(a.left_intr);
+  if (!a.right_intr.empty()) ri = tt::calib::read_intrinsics(a.right_intr);
+  const auto job = tt::app::cli_job(a.quiet);
+  const auto r = tt::calib::calibrate_stereo(left, right, a.board.spec(), li ? &*li : nullptr, ri ? &*ri : nullptr, job);
+  tt::app::end_progress();
+  tt::calib::write_stereo(a.out, r);
+  print_skipped(r.pairs);
+  if (a.json) {
+    std::cout << json{{"left", intrinsics_json(r.left)}, {"right", intrinsics_json(r.right)}, {"R", matrix_json(r.R)},
+                      {"T", matrix_json(r.T.reshape(1, 1))[0]}, {"baseline_m", r.baseline_m}, {"rms_px", r.rms},
+                      {"out", a.out}, {"pairs", views_json(r.pairs)}}
+                     .dump(2)
+              << "\n";
+  } else {
+    int used = 0;
+    for (const auto& v : r.pairs) used += v.used;
+    std::printf("%d of %zu pairs used; RMS reprojection error %.3f px; baseline %.4f m\n", used, r.pairs.size(), r.rms,
+                r.baseline_m);
+    std::printf("wrote %s\n", a.out.c_str());
+  }
+  return 0;
+}
+
+tt::app::Registrar reg(
+    "calibrate", "Calibrate cameras from pictures of a chessboard or ChArUco board (intrinsics, stereo pair)",
+    [](CLI::App& sub) -> tt::app::RunFn {
+      sub.require_subcommand(1);
+      auto ia = std::make_shared<IntrinsicsArgs>();
+      CLI::App* in = sub.add_subcommand("intrinsics", "One camera's K and distortion from board pictures");
+      in->add_option("images", ia->images, "Pictures of the board from one camera")->required()->check(CLI::ExistingFile);
+      in->add_option("--out", ia->out, "Intrinsics file to write (OpenCV YAML)")->required();
+      add_board_options(*in, ia->board);
+      in->add_flag("--fix-aspect", ia->opt.fix_aspect, "Hold fx = fy");
+      in->add_flag("--zero-tangential", ia->opt.zero_tangential, "Hold the tangential distortion at zero");
+      in->add_flag("--json", ia->json, "Print the result as JSON");
+      in->add_flag("--quiet", ia->quiet, "No progress output");
+      auto sa = std::make_shared<StereoArgs>();
+      CLI::App* st = sub.add_subcommand("stereo", "Two cameras' fixed relative pose from simultaneous board pictures");
+      st->add_option("--pairs", sa->pairs, "OpenCV image list alternating left and right pictures")->check(CLI::ExistingFile);
+      st->add_option("--left", sa->left, "Left pictures (in pair order)")->check(CLI::ExistingFile);
+      st->add_option("--right", sa->right, "Right pictures (in pair order)")->check(CLI::ExistingFile);
+      st->add_option("--left-intrinsics", sa->left_intr, "Left intrinsics file (held fixed; else calibrated here)")
+          ->check(CLI::ExistingFile);
+      st->add_option("--right-intrinsics", sa->right_intr, "Right intrinsics file (held fixed; else calibrated here)")
+          ->check(CLI::ExistingFile);
+      st->add_option("--out", sa->out, "Stereo file to write (OpenCV YAML: M1 D1 M2 D2 R T)")->required();
+      add_board_options(*st, sa->board);
+      st->add_flag("--json", sa->json, "Print the result as JSON");
+      st->add_flag("--quiet", sa->quiet, "No progress output");
+      return [ia, sa, in, st]() -> int {
+        if (in->parsed()) return run_intrinsics(*ia);
+        if (st->parsed()) return run_stereo(*sa);
+        return 2;
+      };
+    });
+
+}  // namespace

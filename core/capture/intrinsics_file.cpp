@@ -1,0 +1,51 @@
+#include "core/capture/intrinsics_file.hpp"
+
+#include <opencv2/core.hpp>
+
+#include "core/util/error.hpp"
+
+namespace tt::capture {
+
+namespace {
+cv::Mat read_matrix(const cv::FileStorage& in, const std::filesystem::path& file, const std::string& key) {
+  cv::Mat m;
+  try {
+    in[key] >> m;
+  } catch (const cv::Exception& e) {
+    input_error(file.string() + ": \"" + key + "\" is not a matrix (" + e.msg + ")");
+  }
+  if (m.empty()) input_error(file.string() + ": no \"" + key + "\" matrix");
+  m.convertTo(m, CV_64F);
+  return m;
+}
+}  // namespace
+
+void read_intrinsics_file(const std::filesystem::path& file, Camera& cam, const std::string& which) {
+  cv::FileStorage in;
+  try {
+    in.open(file.string(), cv::FileStorage::READ);
+  } catch (const cv::Exception& e) {
+    input_error(file.string() + ": not an OpenCV YAML/XML file (" + e.msg + ")");
+  }
+  if (!in.isOpened()) input_error(file.string() + ": cannot read");
+  const bool stereo = which == "1" || which == "2";
+  const cv::Mat K = read_matrix(in, file, stereo ? "M" + which : "camera_matrix");
+  if (K.rows != 3 || K.cols != 3 || !(K.at<double>(0, 0) > 0) || !(K.at<double>(1, 1) > 0))
+    input_error(file.string() + ": the camera matrix is not a 3x3 K with positive focal lengths");
+  const cv::Mat d = read_matrix(in, file, stereo ? "D" + which : "distortion_coefficients").reshape(1, 1);
+  const int n = d.cols;
+  if (n != 4 && n != 5 && n != 8 && n != 12)
+    input_error(file.string() + ": " + std::to_string(n) + " distortion coefficients (expected 4, 5, 8 or 12)");
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) cam.K(r, c) = K.at<double>(r, c);
+  cam.distortion.assign(d.begin<double>(), d.end<double>());
+  int w = 0, h = 0;
+  in["image_width"] >> w;
+  in["image_height"] >> h;
+  if (w > 0 && h > 0) {
+    cam.width = w;
+    cam.height = h;
+  }
+}
+
+}  // namespace tt::capture

@@ -1,0 +1,150 @@
+// Calibration: OpenCV's own stereo sample photos give OpenCV's answer; a ChArUco board seen by a
+// known camera (synthetic views) gives that camera back; files round-trip; bad input is named.
+#include <gtest/gtest.h>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/calib/calibrate.hpp"
+#include "core/capture/intrinsics_file.hpp"
+#include "core/util/error.hpp"
+#include "tests/test_support.hpp"
+
+using namespace tt;
+using namespace tt::calib;
+
+namespace {
+
+std::vector<fs::path> sample_images(const std::string& side) {
+  std::vector<fs::path> v;
+  for (int i : {1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14}) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%s%02d.jpg", side.c_str(), i);
+    v.push_back(test::shared_data() / "opencv_calib" / name);
+  }
+  return v;
+}
+
+double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
+
+/// The board image seen by camera K from `rvec`, `tvec` (board frame to camera), by warping a
+/// flat drawing of it: the drawing's own homography from board metres to its pixels is found
+/// by detecting the board in it, so no drawing convention is assumed.
+cv::Mat view_of(const cv::Mat& flat, const cv::Mat& board_to_flat, const cv::Matx33d& K, const cv::Vec3d& rvec,
+                const cv::Vec3d& tvec, cv::Size size) {
+  cv::Matx33d R;
+  cv::Rodrigues(rvec, R);
+  const cv::Matx33d P(R(0, 0), R(0, 1), tvec[0], R(1, 0), R(1, 1), tvec[1], R(2, 0), R(2, 1), tvec[2]);
+  const cv::Mat H = cv::Mat(K * P) * board_to_flat.inv();
+  cv::Mat out;
+  cv::warpPerspective(flat, out, H, size, cv::INTER_AREA, cv::BORDER_CONSTANT, cv::Scalar(255));
+  cv::GaussianBlur(out, out, cv::Size(3, 3), 0.7);
+  return out;
+}
+
+}  // namespace
+
+TEST(CalibrateIntrinsics, OpenCvSampleLeftCameraGivesOpenCvsAnswer) {
+  TT_REQUIRE_SHARED("opencv_calib/left_intrinsics.yml");
+  BoardSpec board;  // 9x6 inner corners, 25 mm
+  const IntrinsicsResult r = calibrate_intrinsics(sample_images("left"), board);
+  const Intrinsics ref = read_intrinsics(test::shared_data() / "opencv_calib/left_intrinsics.yml");
+  const auto& K = r.camera.K;
+  std::printf("fx %.2f fy %.2f cx %.2f cy %.2f rms %.3f (OpenCV: %.2f %.2f %.2f %.2f rms %.3f)\n", K.at<double>(0, 0),
+              K.at<double>(1, 1), K.at<double>(0, 2), K.at<double>(1, 2), r.camera.rms, ref.K.at<double>(0, 0),
+              ref.K.at<double>(1, 1), ref.K.at<double>(0, 2), ref.K.at<double>(1, 2), ref.rms);
+  for (auto [i, j] : {std::pair{0, 0}, {1, 1}, {0, 2}, {1, 2}}) EXPECT_LT(rel(K.at<double>(i, j), ref.K.at<double>(i, j)), 0.01);
+  EXPECT_LT(r.camera.rms, 0.5);
+  EXPECT_EQ(r.camera.size, cv::Size(640, 480));
+  for (const auto& v : r.views) EXPECT_TRUE(v.used) << v.name << ": " << v.why;
+  // Written and read back (OpenCV's keys), and read as a capture camera's intrinsics.
+  test::TempDir tmp;
+  write_intrinsics(tmp / "left.yml", r.camera);
+  const Intrinsics back = read_intrinsics(tmp / "left.yml");
+  EXPECT_LT(cv::norm(back.K - r.camera.K), 1e-9);
+  EXPECT_LT(cv::norm(back.dist - r.camera.dist), 1e-12);
+  EXPECT_NEAR(back.rms, r.camera.rms, 1e-12);
+  capture::Camera cam;
+  capture::read_intrinsics_file(tmp / "left.yml", cam);
+  EXPECT_EQ(cam.width, 640);
+  EXPECT_NEAR(cam.K(0, 0), K.at<double>(0, 0), 1e-9);
+  EXPECT_EQ(cam.distortion.size(), 5u);
+}
+
+TEST(CalibrateStereo, OpenCvSamplePairsGiveARepeatableBaseline) {
+  TT_REQUIRE_SHARED("opencv_calib/stereo_calib.xml");
+  std::vector<fs::path> left, right;
+  read_pair_list(test::shared_data() / "opencv_calib/stereo_calib.xml", left, right);
+  ASSERT_EQ(left.size(), 13u);
+  const BoardSpec board;
+  const StereoResult a = calibrate_stereo(left, right, board, nullptr, nullptr);
+  const StereoResult b = calibrate_stereo(left, right, board, nullptr, nullptr);
+  std::printf("baseline %.5f m, rms %.3f px, T = [%.4f %.4f %.4f]\n", a.baseline_m, a.rms, a.T.at<double>(0),
+              a.T.at<double>(1), a.T.at<double>(2));
+  EXPECT_LT(rel(b.baseline_m, a.baseline_m), 0.001);
+  EXPECT_GT(a.baseline_m, 0.05);  // the sample's cameras are about 8 cm apart, side by side
+  EXPECT_LT(a.baseline_m, 0.12);
+  EXPECT_GT(std::abs(a.T.at<double>(0)), 0.9 * a.baseline_m);
+  EXPECT_LT(a.rms, 1.0);
+  EXPECT_NEAR(cv::determinant(a.R), 1.0, 1e-9);
+}
+
+TEST(CalibrateIntrinsics, CharucoViewsOfAKnownCameraGiveItBack) {
+  BoardSpec board;
+  board.kind = BoardSpec::Kind::kCharuco;
+  board.size = {7, 5};
+  board.square_m = 0.04;
+  const cv::Mat flat = draw_board(board, 80);
+  const auto seen = detect_board(flat, board);
+  ASSERT_TRUE(seen);
+  std::vector<cv::Point2f> xy;
+  for (const auto& p : seen->object) xy.emplace_back(p.x, p.y);
+  const cv::Mat board_to_flat = cv::findHomography(xy, seen->image);
+  const cv::Matx33d K(820, 0, 330, 0, 810, 235, 0, 0, 1);
+  const cv::Size size(640, 480);
+  test::TempDir tmp;
+  std::vector<fs::path> files;
+  const std::vector<std::pair<cv::Vec3d, cv::Vec3d>> poses = {
+      {{0.1, 0.2, 0.05}, {-0.12, -0.08, 0.55}}, {{-0.35, 0.1, 0.1}, {-0.13, -0.1, 0.6}},
+      {{0.3, -0.3, -0.1}, {-0.15, -0.06, 0.65}}, {{0.05, 0.45, 0.2}, {-0.1, -0.1, 0.6}},
+      {{-0.4, -0.35, 0.0}, {-0.12, -0.07, 0.7}}, {{0.5, 0.1, -0.2}, {-0.14, -0.12, 0.6}}};
+  for (size_t i = 0; i < poses.size(); ++i) {
+    files.push_back(tmp / ("view" + std::to_string(i) + ".png"));
+    cv::imwrite(files.back().string(), view_of(flat, board_to_flat, K, poses[i].first, poses[i].second, size));
+  }
+  cv::imwrite((tmp / "blank.png").string(), cv::Mat(size, CV_8UC1, cv::Scalar(128)));
+  files.push_back(tmp / "blank.png");
+  IntrinsicsOptions opt;
+  opt.zero_tangential = true;
+  const IntrinsicsResult r = calibrate_intrinsics(files, board, opt);
+  const auto& k = r.camera.K;
+  std::printf("ChArUco: fx %.2f fy %.2f cx %.2f cy %.2f rms %.3f\n", k.at<double>(0, 0), k.at<double>(1, 1),
+              k.at<double>(0, 2), k.at<double>(1, 2), r.camera.rms);
+  EXPECT_LT(rel(k.at<double>(0, 0), 820), 0.01);
+  EXPECT_LT(rel(k.at<double>(1, 1), 810), 0.01);
+  EXPECT_LT(std::abs(k.at<double>(0, 2) - 330), 5.0);
+  EXPECT_LT(std::abs(k.at<double>(1, 2) - 235), 5.0);
+  EXPECT_LT(r.camera.rms, 0.5);
+  ASSERT_EQ(r.views.size(), files.size());
+  EXPECT_FALSE(r.views.back().used);
+  EXPECT_EQ(r.views.back().why, "no ArUco marker found");
+}
+
+TEST(CalibrateIntrinsics, BadInputIsNamed) {
+  test::TempDir tmp;
+  cv::imwrite((tmp / "blank.png").string(), cv::Mat(480, 640, CV_8UC1, cv::Scalar(200)));
+  try {
+    calibrate_intrinsics({tmp / "blank.png"}, BoardSpec{});
+    FAIL() << "no board, no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("blank.png: no 9x6 chessboard found"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(calibrate_intrinsics({tmp / "missing.png"}, BoardSpec{}), InputError);
+  EXPECT_THROW(parse_board_size("9by6"), InputError);
+  EXPECT_EQ(parse_board_size("9x6"), cv::Size(9, 6));
+  std::FILE* f = std::fopen((tmp / "bad.yml").c_str(), "w");
+  std::fputs("%YAML:1.0\ncamera_matrix: 3\n", f);
+  std::fclose(f);
+  EXPECT_THROW(read_intrinsics(tmp / "bad.yml"), InputError);
+}

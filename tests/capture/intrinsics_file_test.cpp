@@ -1,0 +1,70 @@
+// A capture camera's intrinsics named as an OpenCV file instead of written inline.
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "core/capture/capture.hpp"
+#include "core/capture/intrinsics_file.hpp"
+#include "core/util/error.hpp"
+#include "tests/test_support.hpp"
+
+using namespace tt::capture;
+using tt::test::TempDir;
+
+namespace {
+const char* kYaml = R"(%YAML:1.0
+---
+image_width: 640
+image_height: 480
+camera_matrix: !!opencv-matrix
+   rows: 3
+   cols: 3
+   dt: d
+   data: [ 536.1, 0., 342.4, 0., 536.0, 235.5, 0., 0., 1. ]
+distortion_coefficients: !!opencv-matrix
+   rows: 1
+   cols: 5
+   dt: d
+   data: [ -0.265, -0.047, 0.0018, -0.0003, 0.252 ]
+)";
+
+void write_manifest(const TempDir& d, const std::string& camera_keys) {
+  std::ofstream(d / "capture.json") << R"({ "cameras": [ { "name": "L", )" << camera_keys << R"(,
+      "world_to_camera": [[1,0,0,0],[0,1,0,0],[0,0,1,2],[0,0,0,1]] } ],
+    "frames": [ { "index": 0, "table_to_world": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]] } ] })";
+}
+}  // namespace
+
+TEST(IntrinsicsFile, ACaptureCameraReadsItsFile) {
+  TempDir d;
+  std::filesystem::create_directories(d / "calib");
+  std::ofstream(d / "calib/L.yml") << kYaml;
+  write_manifest(d, R"("intrinsics": "calib/L.yml")");
+  const Capture c = read_capture(d.path());
+  const Camera& cam = c.cameras[0];
+  EXPECT_EQ(cam.width, 640);
+  EXPECT_EQ(cam.height, 480);
+  EXPECT_DOUBLE_EQ(cam.K(0, 0), 536.1);
+  EXPECT_DOUBLE_EQ(cam.K(1, 2), 235.5);
+  ASSERT_EQ(cam.distortion.size(), 5u);
+  EXPECT_DOUBLE_EQ(cam.distortion[4], 0.252);
+}
+
+TEST(IntrinsicsFile, MissingOrMalformedFilesAreNamed) {
+  TempDir d;
+  write_manifest(d, R"("intrinsics": "calib/none.yml")");
+  try {
+    read_capture(d.path());
+    FAIL();
+  } catch (const tt::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("none.yml"), std::string::npos) << e.what();
+  }
+  std::filesystem::create_directories(d / "calib");
+  std::ofstream(d / "calib/none.yml") << "%YAML:1.0\n---\nimage_width: 640\n";
+  try {
+    read_capture(d.path());
+    FAIL();
+  } catch (const tt::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no \"camera_matrix\" matrix"), std::string::npos) << e.what();
+  }
+}
