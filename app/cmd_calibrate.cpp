@@ -7,6 +7,8 @@
 
 #include "app/command.hpp"
 #include "core/calib/calibrate.hpp"
+#include "core/calib/turntable.hpp"
+#include "core/util/file_io.hpp"
 #include "core/util/error.hpp"
 
 namespace {
@@ -136,8 +138,45 @@ int run_stereo(const StereoArgs& a) {
   return 0;
 }
 
+struct TurntableArgs {
+  std::vector<std::string> images;
+  std::string intrinsics, out;
+  BoardArgs board;
+  tt::calib::TurntableOptions opt;
+  bool json = false, quiet = false;
+};
+
+int run_turntable(const TurntableArgs& a) {
+  std::vector<fs::path> files(a.images.begin(), a.images.end());
+  const auto cam = tt::calib::read_intrinsics(a.intrinsics);
+  const auto job = tt::app::cli_job(a.quiet);
+  const auto r = tt::calib::calibrate_turntable(files, a.board.spec(), cam, a.opt, job);
+  tt::app::end_progress();
+  const json j = tt::calib::turntable_json(r);
+  tt::write_json_atomic(a.out, j);
+  // A board that slid on the table, or pictures that are not of one turn, do not fit one axis.
+  constexpr double kPoorFitPx = 2.0;
+  for (size_t t = 0; t < r.frames.size(); ++t)
+    if (r.frames[t].model_rms_px > kPoorFitPx)
+      std::fprintf(stderr, "warning: frame %zu (%s) is %.1f px off the fitted table motion: did the board move on the table?\n",
+                   t, r.frames[t].image.c_str(), r.frames[t].model_rms_px);
+  if (a.json) {
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  double worst = 0;
+  for (const auto& f : r.frames) worst = std::max(worst, f.model_rms_px);
+  std::printf("%zu frames; mean step %.3f deg; axis %.3f deg from the board's normal; worst frame %.3f px\n",
+              r.frames.size(), r.step_deg, r.tilt_deg, worst);
+  for (size_t t = 0; t < r.frames.size(); ++t)
+    std::printf("  frame %zu: %8.3f deg  (board pose %.3f px, through the table motion %.3f px)\n", t,
+                r.frames[t].angle_deg, r.frames[t].pnp_rms_px, r.frames[t].model_rms_px);
+  std::printf("wrote %s (world_to_camera of this camera, and capture.json's frames)\n", a.out.c_str());
+  return 0;
+}
+
 tt::app::Registrar reg(
-    "calibrate", "Calibrate cameras from pictures of a chessboard or ChArUco board (intrinsics, stereo pair)",
+    "calibrate", "Calibrate cameras and the turntable from pictures of a chessboard or ChArUco board",
     [](CLI::App& sub) -> tt::app::RunFn {
       sub.require_subcommand(1);
       auto ia = std::make_shared<IntrinsicsArgs>();
@@ -162,9 +201,23 @@ tt::app::Registrar reg(
       add_board_options(*st, sa->board);
       st->add_flag("--json", sa->json, "Print the result as JSON");
       st->add_flag("--quiet", sa->quiet, "No progress output");
-      return [ia, sa, in, st]() -> int {
+      auto ta = std::make_shared<TurntableArgs>();
+      CLI::App* tb = sub.add_subcommand("turntable", "The turntable's axis and its angle at every frame from a board on the table");
+      tb->add_option("images", ta->images, "One picture per frame, in frame order, of a board lying on the table")
+          ->required()
+          ->check(CLI::ExistingFile);
+      tb->add_option("--intrinsics", ta->intrinsics, "The camera's intrinsics file")->required()->check(CLI::ExistingFile);
+      tb->add_option("--out", ta->out, "JSON to write: world_to_camera and capture.json's frames")->required();
+      add_board_options(*tb, ta->board);
+      tb->add_option("--board-thickness", ta->opt.board_thickness_m, "The table top lies this far below the board (metres)")
+          ->capture_default_str();
+      tb->add_flag("--constant-step", ta->opt.constant_step, "Fit one constant angular step");
+      tb->add_flag("--json", ta->json, "Print the result as JSON");
+      tb->add_flag("--quiet", ta->quiet, "No progress output");
+      return [ia, sa, ta, in, st, tb]() -> int {
         if (in->parsed()) return run_intrinsics(*ia);
         if (st->parsed()) return run_stereo(*sa);
+        if (tb->parsed()) return run_turntable(*ta);
         return 2;
       };
     });

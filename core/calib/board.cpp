@@ -47,7 +47,7 @@ cv::Mat grey_of(const cv::Mat& image) {
 
 std::optional<BoardView> detect_chessboard(const cv::Mat& grey, const BoardSpec& spec, std::string* why) {
   std::vector<cv::Point2f> corners;
-  const int flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE;
+  const int flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK;
   if (!cv::findChessboardCorners(grey, spec.size, corners, flags)) {
     if (why) *why = "no " + std::to_string(spec.size.width) + "x" + std::to_string(spec.size.height) + " chessboard found";
     return std::nullopt;

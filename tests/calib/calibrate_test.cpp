@@ -2,11 +2,16 @@
 // known camera (synthetic views) gives that camera back; files round-trip; bad input is named.
 #include <gtest/gtest.h>
 
+#include <random>
+
+#include <Eigen/Geometry>
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/calib/calibrate.hpp"
+#include "core/calib/turntable.hpp"
 #include "core/capture/intrinsics_file.hpp"
 #include "core/util/error.hpp"
 #include "tests/test_support.hpp"
@@ -41,6 +46,38 @@ cv::Mat view_of(const cv::Mat& flat, const cv::Mat& board_to_flat, const cv::Mat
   cv::warpPerspective(flat, out, H, size, cv::INTER_AREA, cv::BORDER_CONSTANT, cv::Scalar(255));
   cv::GaussianBlur(out, out, cv::Size(3, 3), 0.7);
   return out;
+}
+
+/// A camera at `dist` from the table centre, `elev_deg` above the table, looking at the centre:
+/// camera_from_table (OpenCV axes: x right, y down, z forward).
+Eigen::Matrix4d looking_at_table(double dist, double elev_deg) {
+  const double e = elev_deg * M_PI / 180.0;
+  const Eigen::Vector3d C(0, -dist * std::cos(e), dist * std::sin(e));
+  const Eigen::Vector3d z = (-C).normalized(), x = z.cross(Eigen::Vector3d::UnitZ()).normalized(), y = z.cross(x);
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.block<1, 3>(0, 0) = x.transpose();
+  T.block<1, 3>(1, 0) = y.transpose();
+  T.block<1, 3>(2, 0) = z.transpose();
+  T.block<3, 1>(0, 3) = -T.topLeftCorner<3, 3>() * C;
+  return T;
+}
+
+/// The view of a board at pose T (board to camera) through K.
+cv::Mat view_at(const cv::Mat& flat, const cv::Mat& board_to_flat, const cv::Matx33d& K, const Eigen::Matrix4d& T,
+                cv::Size size) {
+  cv::Mat R(3, 3, CV_64F), rvec;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) R.at<double>(r, c) = T(r, c);
+  cv::Rodrigues(R, rvec);
+  return view_of(flat, board_to_flat, K, cv::Vec3d(rvec), cv::Vec3d(T(0, 3), T(1, 3), T(2, 3)), size);
+}
+
+cv::Mat flat_to_board_homography(const cv::Mat& flat, const BoardSpec& board) {
+  const auto seen = detect_board(flat, board);
+  if (!seen) return {};
+  std::vector<cv::Point2f> xy;
+  for (const auto& p : seen->object) xy.emplace_back(p.x, p.y);
+  return cv::findHomography(xy, seen->image);
 }
 
 }  // namespace
@@ -147,4 +184,64 @@ TEST(CalibrateIntrinsics, BadInputIsNamed) {
   std::fputs("%YAML:1.0\ncamera_matrix: 3\n", f);
   std::fclose(f);
   EXPECT_THROW(read_intrinsics(tmp / "bad.yml"), InputError);
+}
+
+TEST(CalibrateTurntable, ABoardOnTheTableGivesItsAxisAndAngles) {
+  const BoardSpec board;  // 9x6 chessboard, 25 mm
+  const cv::Mat flat = draw_board(board, 60);
+  const cv::Mat board_to_flat = flat_to_board_homography(flat, board);
+  ASSERT_FALSE(board_to_flat.empty());
+  const cv::Matx33d K(900, 0, 401, 0, 900, 298, 0, 0, 1);
+  const cv::Size size(800, 600);
+  const Eigen::Matrix4d cam_from_table = looking_at_table(0.8, 55);
+  Eigen::Matrix4d table_from_board = Eigen::Matrix4d::Identity();
+  table_from_board.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  table_from_board.topRightCorner<3, 1>() = Eigen::Vector3d(-0.09, -0.07, 0.0);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> jitter(0.0, 0.4);
+  test::TempDir tmp;
+  std::vector<fs::path> files;
+  std::vector<double> truth;
+  for (int t = 0; t < 7; ++t) {
+    truth.push_back(t == 0 ? 0.0 : 10.0 * t + jitter(rng));  // an uneven table
+    Eigen::Matrix4d turn = Eigen::Matrix4d::Identity();
+    turn.topLeftCorner<3, 3>() = Eigen::AngleAxisd(truth.back() * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    cv::Mat img = view_at(flat, board_to_flat, K, cam_from_table * turn * table_from_board, size);
+    cv::Mat noise(img.size(), CV_16S);
+    cv::randn(noise, 0, 2.0);  // sensor grain, 2 grey levels
+    cv::Mat f;
+    img.convertTo(f, CV_16S);
+    f += noise;
+    f.convertTo(img, CV_8U);
+    files.push_back(tmp / ("frame" + std::to_string(t) + ".png"));
+    cv::imwrite(files.back().string(), img);
+  }
+  Intrinsics cam;
+  cam.size = size;
+  cam.K = cv::Mat(K);
+  cam.dist = cv::Mat::zeros(1, 5, CV_64F);
+  const TurntableResult r = calibrate_turntable(files, board, cam);
+  const Eigen::Vector3d true_axis = cam_from_table.block<3, 1>(0, 2);
+  const double axis_err = std::acos(std::min(1.0, r.axis_camera.dot(true_axis))) * 180 / M_PI;
+  double worst = 0;
+  for (size_t t = 0; t < truth.size(); ++t) worst = std::max(worst, std::abs(r.frames[t].angle_deg - truth[t]));
+  std::printf("axis %.4f deg off, worst angle %.4f deg off, step %.3f deg, tilt %.3f deg, model rms %.3f px\n", axis_err,
+              worst, r.step_deg, r.tilt_deg, r.frames.back().model_rms_px);
+  EXPECT_LT(axis_err, 0.2);
+  EXPECT_LT(worst, 0.1);
+  // The table frame: the camera where it was put, the origin on the axis at the table top.
+  EXPECT_LT((r.world_to_camera.topRightCorner<3, 1>() - cam_from_table.topRightCorner<3, 1>()).norm(), 0.005);
+  for (const auto& f : r.frames) EXPECT_LT(f.model_rms_px, 1.0);
+  const auto j = turntable_json(r);
+  EXPECT_EQ(j.at("frames").size(), 7u);
+  // A frame without the board is named.
+  cv::imwrite((tmp / "blank.png").string(), cv::Mat(size, CV_8UC1, cv::Scalar(90)));
+  std::vector<fs::path> with_blank = files;
+  with_blank[4] = tmp / "blank.png";
+  try {
+    calibrate_turntable(with_blank, board, cam);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("blank.png: no 9x6 chessboard found"), std::string::npos) << e.what();
+  }
 }
