@@ -7,6 +7,7 @@
 #include <glad/gl.h>
 #include <GLFW/glfw3.h>
 #include <imgui.h>
+#include <imgui_internal.h>
 #include <imgui_impl_glfw.h>
 #include <imgui_impl_opengl3.h>
 #include <opencv2/imgcodecs.hpp>
@@ -88,11 +89,15 @@ class WindowHost final : public Host {
   bool headless() const override { return false; }
   bool open() const override { return !ctx_.should_close(); }
   void request_close() override { ctx_.request_close(); }
+  void keep_open() override { glfwSetWindowShouldClose(ctx_.window(), GLFW_FALSE); }
   void begin_frame() override {
     glfwPollEvents();
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     apply_synthetic_input();
+    take_reserved_keys([this](int k) {
+      return input_.active ? input_.keys_down[static_cast<size_t>(k)] : glfwGetKey(ctx_.window(), k) == GLFW_PRESS;
+    });
     ImGui::NewFrame();
   }
   void end_frame(cv::Mat* capture) override {
@@ -143,6 +148,7 @@ class HeadlessHost final : public Host {
   bool headless() const override { return true; }
   bool open() const override { return !closed_; }
   void request_close() override { closed_ = true; }
+  void keep_open() override { closed_ = false; }
   void begin_frame() override {
     ImGuiIO& io = ImGui::GetIO();
     io.DisplaySize = ImVec2(static_cast<float>(w_), static_cast<float>(h_));
@@ -152,6 +158,7 @@ class HeadlessHost final : public Host {
     last_ = now;
     ImGui_ImplOpenGL3_NewFrame();
     apply_synthetic_input();
+    take_reserved_keys([this](int k) { return input_.keys_down[static_cast<size_t>(k)]; });
     ImGui::NewFrame();
   }
   void end_frame(cv::Mat* capture) override {
@@ -194,6 +201,32 @@ void Host::apply_synthetic_input() {
   for (size_t k = 0; k < input_.keys_down.size(); ++k) io.KeysDown[k] = input_.keys_down[k];
   io.KeyCtrl = input_.ctrl;
   io.KeyShift = input_.shift;
+}
+
+void Host::take_reserved_keys(const std::function<bool(int)>& down) {
+  ImGuiIO& io = ImGui::GetIO();
+  for (const int k : reserved_) {
+    Reserved& r = reserved_state_[k];
+    const bool is_down = down(k);
+    const bool to_text = io.WantTextInput;  // a text field keeps its cursor keys
+    io.KeysDown[k] = to_text && is_down;
+    r.first = false;
+    r.presses = 0;
+    if (!is_down || to_text) {
+      r.held_s = -1;
+      continue;
+    }
+    const float t0 = r.held_s, t1 = t0 < 0 ? 0.f : t0 + io.DeltaTime;
+    r.first = t0 < 0;
+    r.presses = r.first ? 1 : ImGui::CalcTypematicRepeatAmount(t0, t1, io.KeyRepeatDelay, io.KeyRepeatRate);
+    r.held_s = t1;
+  }
+}
+
+bool Host::reserved_pressed(int key, bool repeat) const {
+  const auto it = reserved_state_.find(key);
+  if (it == reserved_state_.end()) return false;
+  return repeat ? it->second.presses > 0 : it->second.first;
 }
 
 std::unique_ptr<Host> create_window_host(int width, int height, const std::string& title) {

@@ -3,6 +3,8 @@
 // drive Dear ImGui with its OpenGL3 backend; the window host adds the GLFW backend, the headless
 // host feeds ImGuiIO itself. Synthetic input (scripts, tests) overrides ImGuiIO in both.
 #include <array>
+#include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,6 +34,8 @@ class Host {
   /// False once the operator closed the window (or request_close was called).
   virtual bool open() const = 0;
   virtual void request_close() = 0;
+  /// Takes back a close request (the studio asks first while a job runs).
+  virtual void keep_open() = 0;
   /// Polls events, starts the backends' frame and calls ImGui::NewFrame.
   virtual void begin_frame() = 0;
   /// ImGui::Render, draws the frame, presents it. When `capture` is given it receives the whole
@@ -42,9 +46,27 @@ class Host {
 
   SyntheticInput& input() { return input_; }
 
+  /// Keys the studio owns (frame keys, Space): removed from ImGui's input before every frame so
+  /// that its keyboard navigation never moves focus or presses a button with them; passed on
+  /// only while a text field has the keyboard.
+  void set_reserved_keys(std::vector<int> keys) { reserved_ = std::move(keys); }
+  /// Whether a reserved key was pressed this frame (with key repeat when `repeat`).
+  bool reserved_pressed(int key, bool repeat) const;
+
  protected:
   void apply_synthetic_input();
+  /// Between the backends' frame start and ImGui::NewFrame: `down(key)` is the key's real state.
+  void take_reserved_keys(const std::function<bool(int)>& down);
   SyntheticInput input_;
+
+ private:
+  struct Reserved {
+    float held_s = -1;  // how long it has been down (-1: up)
+    int presses = 0;    // this frame, counting repeats
+    bool first = false; // went down this frame
+  };
+  std::vector<int> reserved_;
+  std::map<int, Reserved> reserved_state_;
 };
 
 /// A visible GLFW window; throws std::runtime_error when no display or GL is available.

@@ -31,6 +31,14 @@ JobRunner::JobRunner() {
   (void)workers;
 }
 
+void JobRunner::reset() {
+  if (running()) return;
+  if (worker_.joinable()) worker_.join();
+  std::lock_guard<std::mutex> g(mutex_);
+  status_ = JobStatus{};
+  cancel_pending_ = false;
+}
+
 const char* job_state_name(JobState s) {
   switch (s) {
     case JobState::kIdle: return "idle";

@@ -42,6 +42,8 @@ class JobRunner {
   JobRunner(const JobRunner&) = delete;
   JobRunner& operator=(const JobRunner&) = delete;
 
+  /// Back to "no job has run" (another project was opened); nothing happens while one runs.
+  void reset();
   /// Starts `fn` on a worker thread; false (and nothing started) while another job runs.
   bool start(const std::string& name, JobFn fn);
   /// Requests a stop; the worker returns at its next check_stop().

@@ -1,6 +1,8 @@
 // The studio's side panels: frame scrubber, skeleton editor, jobs, plots, summary, export.
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 
 #include <imgui.h>
 
@@ -79,10 +81,7 @@ void Studio::draw_skeleton_panel() {
   if (ImGui::Button("Redo")) editor_.redo();
   ImGui::EndDisabled();
   ImGui::SameLine();
-  if (ImGui::Button("Reset")) {
-    editor_.reset();
-    ++committed_edits_;
-  }
+  if (ImGui::Button("Reset")) request_reset_skeleton();
   help_tip("back to the skeleton the project held when opened (undoable)");
   ImGui::SameLine();
   const StepDef* fit = find_step("fit");
@@ -264,7 +263,10 @@ void Studio::draw_jobs_panel() {
     std::string label = step.name + (stale ? "*" : "");
     ImGui::BeginDisabled(!available || running || !cap_);
     if (col % 5 != 0) ImGui::SameLine();
-    if (ImGui::Button(label.c_str(), ImVec2(ImGui::GetContentRegionAvail().x > 300 ? 72.f : 60.f, 0))) start_job(step.name);
+    if (ImGui::Button(label.c_str(), ImVec2(ImGui::GetContentRegionAvail().x > 300 ? 72.f : 60.f, 0))) {
+      if (step.name == "export") show_export_ = true;  // the dialog says where and how
+      else start_job(step.name);
+    }
     ImGui::EndDisabled();
     // Right click: the settings this step reads.
     if (ImGui::BeginPopupContextItem(("settings_" + step.name).c_str())) {
@@ -279,6 +281,10 @@ void Studio::draw_jobs_panel() {
                         available ? (stale ? "\nstale: the skeleton or a setting it reads changed since it ran" : "")
                                   : step.missing.c_str());
     ++col;
+  }
+  if (!editor_.empty()) {
+    const bool edited = editor_.current().source == "edited";
+    ImGui::TextDisabled("the loop's skeleton: %s", edited ? "your placement (edited)" : "the automatic fit");
   }
   if (ImGui::CollapsingHeader("Settings (project.json)")) draw_settings_panel();
   ImGui::Separator();
@@ -298,7 +304,7 @@ void Studio::draw_jobs_panel() {
   else ImGui::Text("elapsed %.1f s", st.elapsed_s);
   if (running) {
     ImGui::SameLine();
-    if (ImGui::Button("Cancel")) jobs_.cancel();
+    if (ImGui::Button("Cancel")) request_cancel_job();
   }
   if (st.stop_latency_s) ImGui::TextDisabled("stopped %.0f ms after cancel", 1000 * *st.stop_latency_s);
   if (st.state == JobState::kFailed) ImGui::TextColored(ImVec4(1, 0.45f, 0.4f, 1), "%s", st.error.c_str());
@@ -357,53 +363,121 @@ void Studio::draw_summary_panel() {
 }
 
 // ---------------------------------------------------------------- export (item 8)
+namespace {
+const char* const kExportExt[] = {".glb", ".obj", ".ply"};
+
+// The format a file name asks for (0 glb, 1 obj, 2 ply), -1 for another extension.
+int format_of(const std::filesystem::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  for (int f = 0; f < 3; ++f)
+    if (ext == kExportExt[f]) return f;
+  return -1;
+}
+}  // namespace
+
+void Studio::set_export_format(int f) {
+  export_format_ = std::clamp(f, 0, 2);
+  std::filesystem::path p = export_path_;
+  if (p.empty()) return;
+  if (format_of(p) >= 0) p.replace_extension(kExportExt[export_format_]);
+  else p += kExportExt[export_format_];
+  std::snprintf(export_path_, sizeof export_path_, "%s", p.c_str());
+}
+
+bool Studio::set_export_option(const std::string& name, const std::string& value) {
+  const auto flag = [&](bool& b) {
+    if (value != "true" && value != "false") return false;
+    b = value == "true";
+    return true;
+  };
+  bool ok = true;
+  if (name == "path") {
+    std::snprintf(export_path_, sizeof export_path_, "%s", value.c_str());
+    if (format_of(value) >= 0) export_format_ = format_of(value);
+  } else if (name == "format") {
+    const int f = format_of("x." + value);
+    if ((ok = f >= 0)) set_export_format(f);
+  } else if (name == "animation") {
+    ok = flag(export_animation_);
+  } else if (name == "texture") {
+    ok = flag(export_texture_);
+  } else if (name == "texture_size") {
+    const int n = std::atoi(value.c_str());
+    if ((ok = n >= 64 && n <= 8192)) export_texture_size_ = n;
+  } else {
+    message("export: no option named '" + name + "' (path, format, animation, texture, texture_size)");
+    return false;
+  }
+  if (!ok) message("export: bad value '" + value + "' for " + name);
+  return ok;
+}
+
+bool Studio::request_export() {
+  if (!model_ || !project_) {
+    message("cannot export: no model is shown");
+    return false;
+  }
+  std::filesystem::path path = export_path_;
+  if (path.empty()) {
+    message("cannot export: no file name");
+    return false;
+  }
+  if (path.is_relative()) path = project_->root / path;  // relative to the project folder
+  if (format_of(path) < 0) path += kExportExt[export_format_];
+  export_format_ = format_of(path);
+  if (export_format_ == 0 && !model_->skinned) {
+    message("cannot export glTF: the model is not skinned yet (run skin, or choose OBJ or PLY)");
+    return false;
+  }
+  std::snprintf(export_path_, sizeof export_path_, "%s", path.c_str());
+  show_export_ = false;
+  if (std::filesystem::exists(path)) {
+    ask(path.string() + " exists. Overwrite it?", "Overwrite", [this, path] { start_export(path); },
+        [this] { show_export_ = true; });
+    return true;
+  }
+  return start_export(path);
+}
+
+bool Studio::start_export(const std::filesystem::path& path) {
+  export_request_ = ExportRequest{path, export_animation_ && export_format_ == 0, export_texture_, frame_};
+  message("exporting " + path.string());
+  return start_job("export");
+}
+
 void Studio::draw_export_dialog() {
   if (!show_export_) return;
   ImGui::OpenPopup("Export");
   const ImVec2 ds = ImGui::GetIO().DisplaySize;
   ImGui::SetNextWindowPos(ImVec2(ds.x * 0.5f, ds.y * 0.5f), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
-  ImGui::SetNextWindowSize(ImVec2(520, 0), ImGuiCond_Always);
-  if (ImGui::BeginPopupModal("Export", &show_export_, ImGuiWindowFlags_NoResize)) {
-    const char* formats[] = {"glTF binary (.glb): textured, skinned, animated", "OBJ (posed mesh)", "PLY (posed mesh)"};
-    ImGui::Combo("format", &export_format_, formats, 3);
-    const int sizes[] = {512, 1024, 2048, 4096};
-    int si = static_cast<int>(std::find(std::begin(sizes), std::end(sizes), export_texture_size_) - std::begin(sizes));
-    if (si > 3) si = 1;
-    const char* size_names[] = {"512", "1024", "2048", "4096"};
-    ImGui::BeginDisabled(export_format_ == 2);
-    if (ImGui::Combo("texture size", &si, size_names, 4)) export_texture_size_ = sizes[si];
-    ImGui::EndDisabled();
-    ImGui::BeginDisabled(export_format_ != 0);
-    ImGui::Checkbox("animation (tracked poses)", &export_animation_);
-    ImGui::EndDisabled();
-    ImGui::InputText("file", export_path_, sizeof export_path_);
-    const StepDef* step = find_step("export");
-    const bool available = export_format_ == 2 || (step && step->missing.empty());
-    if (!available) ImGui::TextColored(ImVec4(1, 0.7f, 0.3f, 1), "%s", step ? step->missing.c_str() : "no export step");
-    ImGui::BeginDisabled(!available || !model_);
-    if (ImGui::Button("Export", ImVec2(120, 0))) {
-      if (export_format_ == 2) {
-        try {
-          const geometry::Mesh m = model_->skinned ? body::pose_mesh(*model_->skinned, model_pose(frame_)) : model_->rigid;
-          geometry::write_ply(export_path_, m);
-          message(std::string("wrote ") + export_path_);
-        } catch (const std::exception& e) {
-          message(std::string("export failed: ") + e.what());
-        }
-      } else {
-        start_job("export");
-      }
-      show_export_ = false;
-      ImGui::CloseCurrentPopup();
-    }
-    ImGui::EndDisabled();
-    ImGui::SameLine();
-    if (ImGui::Button("Close")) {
-      show_export_ = false;
-      ImGui::CloseCurrentPopup();
-    }
-    ImGui::EndPopup();
-  }
+  ImGui::SetNextWindowSize(ImVec2(560, 0), ImGuiCond_Always);
+  if (!ImGui::BeginPopupModal("Export", &show_export_, ImGuiWindowFlags_NoResize)) return;
+  const char* formats[] = {"glTF binary (.glb): skinned, textured, animated", "OBJ (.obj + .mtl + .png): the mesh at this frame",
+                           "PLY (.ply): the mesh at this frame"};
+  int f = export_format_;
+  if (ImGui::Combo("format", &f, formats, 3)) set_export_format(f);
+  if (ImGui::InputText("file", export_path_, sizeof export_path_) && format_of(export_path_) >= 0)
+    export_format_ = format_of(export_path_);
+  help_tip("the file to write; its extension chooses the format (relative paths are in the project folder)");
+  ImGui::Checkbox("texture (baked from the capture's views)", &export_texture_);
+  const int sizes[] = {512, 1024, 2048, 4096};
+  int si = static_cast<int>(std::find(std::begin(sizes), std::end(sizes), export_texture_size_) - std::begin(sizes));
+  if (si > 3) si = 1;
+  const char* size_names[] = {"512", "1024", "2048", "4096"};
+  ImGui::BeginDisabled(!export_texture_);
+  if (ImGui::Combo("texture size", &si, size_names, 4)) export_texture_size_ = sizes[si];
+  ImGui::EndDisabled();
+  ImGui::BeginDisabled(export_format_ != 0);
+  ImGui::Checkbox("animation (tracked poses)", &export_animation_);
+  ImGui::EndDisabled();
+  ImGui::BeginDisabled(!model_ || jobs_.running());
+  if (ImGui::Button("Export", ImVec2(120, 0))) request_export();
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  if (ImGui::Button("Close")) show_export_ = false;
+  if (!show_export_) ImGui::CloseCurrentPopup();
+  ImGui::EndPopup();
 }
 
 }  // namespace tt::ui

@@ -12,6 +12,8 @@
 #include <sstream>
 
 #include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <imgui_internal.h>
 
 #include "core/util/error.hpp"
 #include "ui/host.hpp"
@@ -32,7 +34,11 @@ const std::map<std::string, std::pair<int, int>>& arity() {
       {"cancel_job", {0, 0}},    {"assert_job_stopped_within_ms", {1, 1}},
       {"assert_job_state", {1, 1}}, {"screenshot", {1, 1}}, {"print_joint", {1, 1}},
       {"set_setting", {2, 2}},   {"print_stale", {0, 0}},
-      {"print_frame_times", {0, 0}}, {"reset_frame_times", {0, 0}}, {"quit", {0, 0}}};
+      {"print_frame_times", {0, 0}}, {"reset_frame_times", {0, 0}}, {"quit", {0, 0}},
+      {"focus_item", {2, 2}},    {"assert_focus", {2, 2}}, {"assert_frame", {1, 1}},
+      {"assert_playing", {1, 1}}, {"confirm", {1, 1}},     {"assert_no_question", {0, 0}},
+      {"reset_skeleton", {0, 0}}, {"ask_cancel_job", {0, 0}}, {"close_window", {0, 0}},
+      {"wait_closed", {1, 1}},   {"wait_file", {2, 2}},   {"export_option", {2, 2}}, {"export", {0, 0}}};
   return a;
 }
 
@@ -91,6 +97,12 @@ std::string load_average() {
   return one.empty() ? "?" : one;
 }
 
+// The ImGui id of a widget submitted directly in a top-level window (a button's label).
+ImGuiID item_id(const std::string& window, const std::string& label) {
+  ImGuiWindow* w = ImGui::FindWindowByName(window.c_str());
+  return w ? ImHashStr(label.c_str(), 0, w->ID) : 0;
+}
+
 constexpr int kDragSteps = 8;
 constexpr double kReadyTimeoutS = 20;
 
@@ -117,9 +129,14 @@ std::vector<ScriptCommand> parse_script(const std::string& text, const std::stri
                   (it->second.first == it->second.second ? "" : std::string("-") + std::to_string(it->second.second)) + " argument(s)");
     if (c.name == "key" && key_code(c.args[0]) < 0)
       input_error(where + ":" + std::to_string(n) + ": key: expected left|right|space|home|end");
-    for (const char* numeric : {"frame", "wait_ms", "wait_frames", "wait_job", "assert_job_stopped_within_ms"})
+    if ((c.name == "confirm" && c.args[0] != "yes" && c.args[0] != "no") ||
+        (c.name == "assert_playing" && c.args[0] != "true" && c.args[0] != "false"))
+      input_error(where + ":" + std::to_string(n) + ": " + c.name + ": unexpected '" + c.args[0] + "'");
+    for (const char* numeric : {"frame", "wait_ms", "wait_frames", "wait_job", "assert_job_stopped_within_ms", "assert_frame",
+                                "wait_closed"})
       if (c.name == numeric && !c.args.empty()) number(c, 0, where);
     if (c.name == "drag_joint_image") number(c, 1, where), number(c, 2, where);
+    if (c.name == "wait_file") number(c, 1, where);
     if (c.name == "drag_joint_3d") number(c, 0, where), number(c, 1, where);
     out.push_back(std::move(c));
   }
@@ -299,6 +316,7 @@ bool ScriptRunner::before_frame() {
     }
     if (n == "wait_job") {
       if (!studio_.jobs().running()) {
+        if (phase_++ == 0) return true;  // one frame to take in the job's results and messages
         next();
         continue;
       }
@@ -403,6 +421,7 @@ bool ScriptRunner::before_frame() {
       next();
       continue;
     }
+    if (int r = step_checks(c); r >= 0) return r > 0;
     if (n == "quit") {
       pc_ = cmds_.size();
       return false;
@@ -410,6 +429,83 @@ bool ScriptRunner::before_frame() {
     fail("not implemented");
     return false;
   }
+}
+
+// Keyboard focus, questions and closing: -1 when `c` is none of these, else 1 to draw a frame
+// and 0 when the script failed.
+int ScriptRunner::step_checks(const ScriptCommand& c) {
+  const std::string& n = c.name;
+  if (n == "focus_item" || n == "assert_focus") {
+    const ImGuiID id = item_id(c.args[0], c.args[1]);
+    if (!id) return fail("no window named '" + c.args[0] + "'"), 0;
+    if (n == "focus_item") {
+      // As after Tab or an arrow key: the keyboard focus is on the item and highlighted.
+      ImGui::SetFocusID(id, ImGui::FindWindowByName(c.args[0].c_str()));
+      ImGui::FocusWindow(ImGui::FindWindowByName(c.args[0].c_str()));
+      GImGui->NavDisableHighlight = false;
+      GImGui->NavDisableMouseHover = true;
+    } else if (ImGui::GetFocusID() != id) {
+      return fail("the keyboard focus is not on '" + c.args[1] + "' in " + c.args[0]), 0;
+    }
+    next();
+    return 1;
+  }
+  if (n == "assert_frame") {
+    if (studio_.frame_index() != static_cast<int>(std::stod(c.args[0])))
+      return fail("frame is " + std::to_string(studio_.frame_index()) + ", expected " + c.args[0]), 0;
+    next();
+    return 1;
+  }
+  if (n == "assert_playing") {
+    if (studio_.playing() != (c.args[0] == "true")) return fail(std::string("playing is ") + (studio_.playing() ? "true" : "false")), 0;
+    next();
+    return 1;
+  }
+  if (n == "confirm") {
+    if (!studio_.question()) return fail("nothing is asked"), 0;
+    out_ << "asked: " << *studio_.question() << " -> " << c.args[0] << std::endl;
+    studio_.answer(c.args[0] == "yes");
+    next();
+    return 1;
+  }
+  if (n == "assert_no_question") {
+    if (studio_.question()) return fail("the studio asks: " + *studio_.question()), 0;
+    next();
+    return 1;
+  }
+  if (n == "reset_skeleton" || n == "ask_cancel_job" || n == "close_window") {
+    if (n == "reset_skeleton") studio_.request_reset_skeleton();
+    else if (n == "ask_cancel_job") studio_.request_cancel_job();
+    else host_.request_close();  // as the window's close button
+    next();
+    return 1;
+  }
+  if (n == "export_option" || n == "export") {
+    if (n == "export_option" ? !studio_.set_export_option(c.args[0], c.args[1]) : !studio_.request_export())
+      return fail(studio_.messages().empty() ? "cannot export" : studio_.messages().back()), 0;
+    next();
+    return 1;
+  }
+  if (n == "wait_file") {
+    if (!studio_.project()) return fail("nothing is open"), 0;
+    if (std::filesystem::exists(studio_.project()->path(c.args[0]))) {
+      next();
+      return 1;
+    }
+    const double elapsed_ms = std::chrono::duration<double, std::milli>(Clock::now() - phase_start_).count();
+    if (elapsed_ms > std::stod(c.args[1])) return fail(c.args[0] + " did not appear in the project"), 0;
+    return 1;
+  }
+  if (n == "wait_closed") {
+    if (!host_.open()) {
+      pc_ = cmds_.size();
+      return 0;
+    }
+    const double elapsed_ms = std::chrono::duration<double, std::milli>(Clock::now() - phase_start_).count();
+    if (elapsed_ms > std::stod(c.args[0])) return fail("the studio is still open"), 0;
+    return 1;
+  }
+  return -1;
 }
 
 void ScriptRunner::after_frame() {

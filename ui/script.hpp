@@ -23,6 +23,18 @@
 //   print_joint NAME               "joint NAME x y z" (table frame, full precision)
 //   print_frame_times              count, median, 95th percentile and max frame time (ms)
 //   reset_frame_times              start measuring afresh
+//   focus_item WINDOW LABEL        put the keyboard focus on a widget, as Tab would
+//   assert_focus WINDOW LABEL      fails unless the keyboard focus is still on it
+//   assert_frame N | assert_playing true|false
+//   reset_skeleton | ask_cancel_job | close_window   what the Reset, Cancel and window close
+//                                  buttons do (each asks first where it is destructive)
+//   confirm yes|no                 answers the studio's question (fails when nothing is asked)
+//   assert_no_question
+//   export_option NAME VALUE       the export dialog's fields: path, format glb|obj|ply,
+//                                  animation|texture true|false, texture_size N
+//   export                         the dialog's Export button (asks before overwriting)
+//   wait_file REL TIMEOUT_MS       until the project folder holds REL (a stage's output)
+//   wait_closed TIMEOUT_MS         until the studio's window has closed (ends the script)
 //   quit
 #include <chrono>
 #include <iosfwd>
@@ -64,6 +76,7 @@ class ScriptRunner {
   using Clock = std::chrono::steady_clock;
   void fail(const std::string& why);
   void next();
+  int step_checks(const ScriptCommand& c);
   bool drag(const std::string& view, double dx, double dy);
 
   Studio& studio_;

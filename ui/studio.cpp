@@ -37,6 +37,7 @@ Studio::Studio(Host& host) : host_(host) {
   });
   overlay_program_ = render::compile_program(shaders::ui_overlay_vs, shaders::ui_overlay_fs, "ui_overlay");
   glGenVertexArrays(1, &empty_vao_);
+  host_.set_reserved_keys({GLFW_KEY_LEFT, GLFW_KEY_RIGHT, GLFW_KEY_HOME, GLFW_KEY_END, GLFW_KEY_SPACE});
   std::snprintf(export_path_, sizeof export_path_, "%s", "");
 }
 
@@ -134,20 +135,24 @@ bool Studio::open(const fs::path& path_in) {
     message("cannot open while a job runs: cancel it first");
     return false;
   }
+  fs::path created;  // a project folder this call made: removed again when the open fails
   try {
     const fs::path path = fs::absolute(path_in);
     std::optional<pipeline::Project> proj;
+    std::shared_ptr<const capture::Capture> cap;
     const FolderKind kind = folder_kind(path);
     if (kind == FolderKind::kProject) {
       proj = pipeline::open_project(path);
     } else if (kind == FolderKind::kCapture) {
+      cap = std::make_shared<const capture::Capture>(capture::read_capture(path));  // before making its project
       const fs::path pd = pipeline::default_project_dir(path);
+      if (!pipeline::is_project_dir(pd) && !fs::exists(pd)) created = pd;
       proj = pipeline::is_project_dir(pd) ? pipeline::open_project(pd)
                                           : pipeline::create_project(pd, path, pipeline::ProjectSettings{});
     } else {
       input_error(path.string() + ": neither a capture (capture.json) nor a project (project.json)");
     }
-    auto cap = std::make_shared<const capture::Capture>(capture::read_capture(proj->capture));
+    if (!cap) cap = std::make_shared<const capture::Capture>(capture::read_capture(proj->capture));
     pipeline::PlacedSkeleton placed;
     const fs::path skel_file = proj->path("skeleton.json");
     if (fs::exists(skel_file)) {
@@ -164,17 +169,14 @@ bool Studio::open(const fs::path& path_in) {
     if (fs::exists(cap->root / "ground_truth" / "mesh_0000.ply"))
       gt = std::make_shared<const geometry::Mesh>(geometry::read_ply(cap->root / "ground_truth" / "mesh_0000.ply"));
 
-    // Everything loaded: swap it in.
+    // Everything loaded: swap it in, and every panel starts afresh.
     cap_ = cap;
     project_ = proj;
     model_ = model;
     report_ = report;
     ground_truth_ = gt;
     editor_.open(std::move(placed), skel_file);
-    selected_bone_ = -1;
-    live_poses_.reset();
-    step_skeleton_version_.clear();
-    committed_edits_ = 0;
+    reset_panels();
     cache_.set_capture(cap_);
     views_.clear();
     for (size_t c = 0; c < cap_->cameras.size(); ++c) {
@@ -211,9 +213,34 @@ bool Studio::open(const fs::path& path_in) {
     message("opened " + proj->root.string() + " (capture " + cap_->root.string() + ")");
     return true;
   } catch (const std::exception& e) {
+    std::error_code ec;
+    if (!created.empty()) fs::remove_all(created, ec);
     message(std::string("open failed: ") + e.what());
     return false;
   }
+}
+
+// What belonged to the previous project: jobs and their results, staleness, selection, drags,
+// questions and the export dialog.
+void Studio::reset_panels() {
+  jobs_.reset();
+  job_out_.reset();
+  last_job_state_ = JobState::kIdle;
+  poses_seen_ = model_seen_ = skeleton_seen_ = written_seen_ = 0;
+  live_poses_.reset();
+  step_skeleton_version_.clear();
+  settings_stale_.clear();
+  committed_edits_ = 0;
+  selected_bone_ = -1;
+  drag_ = Drag{};
+  question_.reset();
+  closing_ = false;
+  show_export_ = false;
+  export_request_ = ExportRequest{};
+  export_format_ = 0;
+  play_accum_ = 0;
+  if (gt_pending_.valid()) gt_pending_.wait();
+  gt_pending_ = {};
 }
 
 void Studio::reload_outputs() {
@@ -243,6 +270,7 @@ void Studio::take_snapshots() {
       model_ = d;
       live_poses_.reset();
     }
+    if (auto w = job_out_->written.take_if_newer(written_seen_)) message("wrote " + *w);
     if (auto s = job_out_->skeleton.take_if_newer(skeleton_seen_)) {
       editor_.replace(*s, s->source);
       ++committed_edits_;
@@ -287,8 +315,10 @@ bool Studio::start_job(const std::string& name) {
     in.model = model_->skinned;
     in.poses = live_poses_ ? *live_poses_ : model_->poses;
     in.model_dir = model_->dir;
+    if (!model_->skinned) in.rigid = model_->rigid;
   }
   in.texture_size = export_texture_size_;
+  in.export_request = export_request_;
   auto out = std::make_shared<JobOutputs>();
   auto run = step->run;
   const bool ok = jobs_.start(name, [run, in, out](const JobContext& ctx) { run(ctx, in, *out); });
@@ -297,7 +327,7 @@ bool Studio::start_job(const std::string& name) {
     return false;
   }
   job_out_ = out;
-  poses_seen_ = model_seen_ = skeleton_seen_ = 0;
+  poses_seen_ = model_seen_ = skeleton_seen_ = written_seen_ = 0;
   last_job_state_ = JobState::kRunning;
   return true;
 }
@@ -336,16 +366,17 @@ void Studio::update_posed_mesh() {
   ++posed_version_;
 }
 
+// The frame keys and Space reach the studio only (the host keeps them from ImGui's navigation).
 void Studio::handle_shortcuts() {
   const ImGuiIO& io = ImGui::GetIO();
-  if (io.WantTextInput || browser_.visible()) return;
+  if (io.WantTextInput || browser_.visible() || question_) return;
   const int n = frame_count();
   if (n == 0) return;
-  if (ImGui::IsKeyPressed(GLFW_KEY_RIGHT)) set_frame(frame_ + 1 >= n && loop_ ? 0 : frame_ + 1);
-  if (ImGui::IsKeyPressed(GLFW_KEY_LEFT)) set_frame(frame_ - 1 < 0 && loop_ ? n - 1 : frame_ - 1);
-  if (ImGui::IsKeyPressed(GLFW_KEY_HOME, false)) set_frame(0);
-  if (ImGui::IsKeyPressed(GLFW_KEY_END, false)) set_frame(n - 1);
-  if (ImGui::IsKeyPressed(GLFW_KEY_SPACE, false)) playing_ = !playing_;
+  if (host_.reserved_pressed(GLFW_KEY_RIGHT, true)) set_frame(frame_ + 1 >= n && loop_ ? 0 : frame_ + 1);
+  if (host_.reserved_pressed(GLFW_KEY_LEFT, true)) set_frame(frame_ - 1 < 0 && loop_ ? n - 1 : frame_ - 1);
+  if (host_.reserved_pressed(GLFW_KEY_HOME, false)) set_frame(0);
+  if (host_.reserved_pressed(GLFW_KEY_END, false)) set_frame(n - 1);
+  if (host_.reserved_pressed(GLFW_KEY_SPACE, false)) playing_ = !playing_;
   if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Z, false)) {
     if (io.KeyShift) editor_.redo();
     else editor_.undo();
@@ -360,6 +391,7 @@ bool Studio::frame(cv::Mat* capture_out) {
   host_.context().make_current();
   host_.begin_frame();
   take_snapshots();
+  handle_close_request();
   for (const auto& p : host_.take_dropped_paths()) open(p);
   const auto t_begin = Clock::now();
   cache_.pump(4);
@@ -397,6 +429,7 @@ bool Studio::frame(cv::Mat* capture_out) {
   draw_layout();
   if (auto chosen = browser_.draw(recent_)) open(*chosen);
   draw_export_dialog();
+  draw_question();
   const auto t_draw = Clock::now();
   host_.end_frame(capture_out);
   const auto t_end = Clock::now();
@@ -416,6 +449,77 @@ bool Studio::frame(cv::Mat* capture_out) {
     }
   }
   return host_.open();
+}
+
+// ---------------------------------------------------------------- questions
+void Studio::ask(const std::string& q, const std::string& yes_label, std::function<void()> yes, std::function<void()> no) {
+  question_ = Question{q, yes_label, std::move(yes), std::move(no)};
+}
+
+bool Studio::answer(bool yes) {
+  if (!question_) return false;
+  Question q = std::move(*question_);
+  question_.reset();
+  message((yes ? "confirmed: " : "declined: ") + q.text);
+  if (yes && q.yes) q.yes();
+  if (!yes && q.no) q.no();
+  return true;
+}
+
+void Studio::draw_question() {
+  const char* id = "Please confirm";
+  if (!question_ && !question_shown_) return;
+  if (question_) ImGui::OpenPopup(id);
+  const ImVec2 ds = ImGui::GetIO().DisplaySize;
+  ImGui::SetNextWindowPos(ImVec2(ds.x * 0.5f, ds.y * 0.5f), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
+  question_shown_ = ImGui::BeginPopupModal(id, nullptr, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings);
+  if (!question_shown_) return;
+  if (question_) {
+    ImGui::PushTextWrapPos(ImGui::GetFontSize() * 32);
+    ImGui::TextUnformatted(question_->text.c_str());
+    ImGui::PopTextWrapPos();
+    if (ImGui::Button(question_->yes_label.c_str())) answer(true);
+    ImGui::SameLine();
+    if (question_ && (ImGui::Button("No") || ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false))) answer(false);
+  }
+  // Answered (by a button, or by a script between frames): the modal closes.
+  if (!question_) {
+    ImGui::CloseCurrentPopup();
+    question_shown_ = false;
+  }
+  ImGui::EndPopup();
+}
+
+void Studio::request_reset_skeleton() {
+  if (editor_.empty()) return;
+  ask("Reset the skeleton to the one the project held when it was opened? (Undo brings the edits back.)", "Reset",
+      [this] {
+        editor_.reset();
+        ++committed_edits_;
+      });
+}
+
+void Studio::request_cancel_job() {
+  if (!jobs_.running()) return;
+  ask("Cancel the running job '" + jobs_.status().name + "'? The step it is in is lost; finished steps are kept.",
+      "Cancel the job", [this] { jobs_.cancel(); });
+}
+
+// Closing the window while a job runs asks first; on yes the job is cancelled and the window
+// closes once it has stopped (its finished steps are saved in the project).
+void Studio::handle_close_request() {
+  if (closing_ && !jobs_.running()) {
+    host_.request_close();
+    return;
+  }
+  if (host_.open() || !jobs_.running()) return;
+  host_.keep_open();
+  if (closing_ || question_) return;
+  ask("A job ('" + jobs_.status().name + "') is running. Cancel it and close the studio? Finished steps are kept.",
+      "Cancel the job and close", [this] {
+        closing_ = true;
+        jobs_.cancel();
+      });
 }
 
 // ---------------------------------------------------------------- menu and layout

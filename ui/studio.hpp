@@ -91,6 +91,25 @@ class Studio {
   void set_shading(Shading s) { shading_ = s; }
   void set_move_mode(MoveMode m) { move_mode_ = m; }
 
+  /// A question before a destructive action (reset, overwrite, cancel, close while a job runs),
+  /// shown as a modal; `yes` runs on the confirming button, `no` (may be empty) otherwise.
+  void ask(const std::string& question, const std::string& yes_label, std::function<void()> yes,
+           std::function<void()> no = {});
+  /// The pending question's text, or nullptr.
+  const std::string* question() const { return question_ ? &question_->text : nullptr; }
+  /// Answers the pending question as its buttons do; false when nothing is asked.
+  bool answer(bool yes);
+  /// The skeleton panel's Reset and the Jobs panel's Cancel: both ask first.
+  void request_reset_skeleton();
+  void request_cancel_job();
+
+  /// The export dialog's fields, by name: path, format (glb|obj|ply), animation and texture
+  /// (true|false), texture_size; false (with a message) for a bad name or value.
+  bool set_export_option(const std::string& name, const std::string& value);
+  /// The dialog's Export button: the typed path in the chosen format (a path without a known
+  /// extension gets the format's); asks before overwriting a file, then starts the export job.
+  bool request_export();
+
   /// Screen position (pixels, top-left origin) of a joint in a camera's image view or in the 3D
   /// viewport (camera "3d"), as drawn in the last frame; nullopt when not visible.
   std::optional<Eigen::Vector2d> joint_on_screen(const std::string& view, int bone) const;
@@ -119,9 +138,12 @@ class Studio {
 
   // studio.cpp
   void take_snapshots();
+  void reset_panels();
   void reload_outputs();
   void update_posed_mesh();
   void handle_shortcuts();
+  void handle_close_request();
+  void draw_question();
   void draw_menu();
   void draw_layout();
   void message(const std::string& m);
@@ -144,6 +166,8 @@ class Studio {
   void draw_plots_panel();
   void draw_summary_panel();
   void draw_export_dialog();
+  void set_export_format(int f);
+  bool start_export(const std::filesystem::path& path);
   // joint picking and dragging shared by the views
   void joint_interaction(const std::string& view, const capture::Camera& cam, const Eigen::Matrix4d& camera_from_table,
                          const std::function<Eigen::Vector2d(const Eigen::Vector2d&)>& to_screen,
@@ -199,12 +223,22 @@ class Studio {
     Eigen::Vector2d grab_offset = Eigen::Vector2d::Zero();
     Eigen::Vector3d start_point = Eigen::Vector3d::Zero();  // the joint (table frame) when grabbed
   } drag_;
+  // questions before destructive actions
+  struct Question {
+    std::string text, yes_label;
+    std::function<void()> yes, no;
+  };
+  std::optional<Question> question_;
+  bool question_shown_ = false;  // its modal is open in ImGui
+  bool closing_ = false;         // the window closes once the cancelled job has stopped
   // panels
   RecentList recent_;
   FileBrowser browser_;
   bool show_export_ = false;
   int export_format_ = 0, export_texture_size_ = 1024;
-  bool export_animation_ = true;
+  bool export_animation_ = true, export_texture_ = true;
+  ExportRequest export_request_;   // what the next export job writes
+  unsigned long written_seen_ = 0;
   char export_path_[512] = {};
   std::vector<std::string> messages_;
   std::vector<double> frame_times_;

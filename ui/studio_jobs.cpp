@@ -1,7 +1,11 @@
 #include "ui/studio_jobs.hpp"
 
+#include <optional>
+
 #include "core/body/default_skeleton.hpp"
 #include "core/body/skeleton_fit.hpp"
+#include "core/export/mesh_export.hpp"
+#include "core/export/model_export.hpp"
 #include "core/geometry/ply_io.hpp"
 #include "core/pipeline/reconstruct.hpp"
 #include "core/pipeline/stages.hpp"
@@ -68,12 +72,20 @@ void track_step(const JobContext& ctx, const JobInputs& in, JobOutputs& out) {
   }
 }
 
-// The whole method (lead's pipeline), with the placed skeleton; snapshots update the views.
+// The operator's placement, when skeleton.json holds one: an "auto" skeleton (the fit, or an
+// edit undone back to it) leaves the pipeline's automatic fit in charge.
+std::optional<std::filesystem::path> operator_skeleton(const pipeline::Project& project) {
+  const auto skel = project.path("skeleton.json");
+  if (std::filesystem::exists(skel) && pipeline::load_placed_skeleton(skel).source == "edited") return skel;
+  return std::nullopt;
+}
+
+// The whole method (lead's pipeline), with the operator's skeleton only when it was edited;
+// snapshots update the views.
 void loop_step(const JobContext& ctx, const JobInputs& in, JobOutputs& out) {
   pipeline::ReconstructOptions opt;
   opt.settings = in.project.settings;
-  const auto skel = in.project.path("skeleton.json");
-  if (std::filesystem::exists(skel)) opt.skeleton_file = skel;
+  opt.skeleton_file = operator_skeleton(in.project);
   out.project_changed = true;  // finished steps are saved even when cancelled
   pipeline::reconstruct(in.project, opt, ctx, [&out](const pipeline::PipelineSnapshot& s) {
     if (s.model) out.model.publish(s.model);
@@ -81,15 +93,37 @@ void loop_step(const JobContext& ctx, const JobInputs& in, JobOutputs& out) {
   });
 }
 
-// Texture and glTF export of the current model and poses.
+// The export dialog's request: the current model and poses to the chosen file and format
+// (export_::export_model, as `turntable export`); a rigid mesh (before skinning) as OBJ/PLY.
 void export_step(const JobContext& ctx, const JobInputs& in, JobOutputs& out) {
-  if (!in.capture || !in.model) input_error("no skinned model to export");
+  const ExportRequest& req = in.export_request;
+  if (req.path.has_parent_path()) std::filesystem::create_directories(req.path.parent_path());
+  if (!in.model) {
+    if (in.rigid.vertices.empty()) input_error("no model to export");
+    if (req.path.extension() == ".glb") input_error(req.path.string() + ": glTF needs a skinned model (run skin first)");
+    export_::export_mesh(in.rigid, req.path);
+    out.written.publish(std::make_shared<const std::string>(req.path.string() + " (the initial hull, no texture)"));
+    return;
+  }
   std::vector<Eigen::VectorXd> poses = in.poses;
   if (poses.empty()) poses.push_back(in.skeleton && in.skeleton->pose.size() == in.model->skeleton.dof_count()
                                          ? in.skeleton->pose
                                          : in.model->skeleton.zero_pose());
-  pipeline::texture_and_export(in.project, *in.capture, *in.model, poses, in.texture_size, ctx);
-  out.project_changed = true;
+  export_::ModelExportOptions opt;
+  opt.texture_size = in.texture_size;
+  opt.animation = req.animation;
+  opt.mesh_frame = req.frame;
+  const bool bake = req.texture && in.capture;
+  const auto rep = export_::export_model(*in.model, poses, bake ? in.capture.get() : nullptr, req.path, opt, &ctx);
+  // The final model's atlas and texture also feed the studio's textured view.
+  if (!rep.texture.empty() && in.model_dir == in.project.path("final")) {
+    pipeline::save_texture_atlas(in.model_dir, rep.atlas, rep.texture);
+    out.project_changed = true;
+  }
+  std::string what = req.path.string();
+  if (rep.gltf.bytes) what += ", " + std::to_string(rep.gltf.joints) + " joints, " + std::to_string(rep.gltf.frames) + " animation frames";
+  what += bake ? ", texture " + std::to_string(opt.texture_size) + "^2 from " + std::to_string(rep.views) + " views" : ", no texture";
+  out.written.publish(std::make_shared<const std::string>(what));
 }
 
 // One stage of the pipeline alone (pipeline::reconstruct with until = force = the stage): the
@@ -104,8 +138,7 @@ std::function<void(const JobContext&, const JobInputs&, JobOutputs&)> stage_step
     if (last_refine && opt.settings.iterations < 1) input_error("refine needs at least one iteration (settings: iterations)");
     opt.until = name;
     opt.force = {name};
-    const auto skel = in.project.path("skeleton.json");
-    if (std::filesystem::exists(skel) && pipeline::load_placed_skeleton(skel).source == "edited") opt.skeleton_file = skel;
+    opt.skeleton_file = operator_skeleton(in.project);
     out.project_changed = true;
     pipeline::reconstruct(in.project, opt, ctx, [&out](const pipeline::PipelineSnapshot& s) {
       if (s.model) out.model.publish(s.model);
@@ -127,7 +160,7 @@ std::vector<StepDef> make_steps() {
   s.push_back({"final", "Final fits and tracking passes", "", stage_step("final"), true});
   s.push_back({"loop", "Full loop: hull, fit, skin, track and refine, texture, export, report", "", loop_step, true});
   s.push_back({"texture", "Texture and export model.glb of the final model", "", stage_step("texture"), true});
-  s.push_back({"export", "Texture and export model.glb of the current model and poses", "", export_step, true});
+  s.push_back({"export", "Export the current model and poses (opens the export dialog)", "", export_step, true});
   s.push_back({"evaluate", "Evaluate: held-out Jaccard, ground truth, report.json", "", stage_step("evaluate"), true});
   return s;
 }

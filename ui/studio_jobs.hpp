@@ -12,11 +12,20 @@
 #include <Eigen/Core>
 
 #include "core/capture/capture.hpp"
+#include "core/geometry/mesh.hpp"
 #include "core/pipeline/project.hpp"
 #include "core/util/job.hpp"
 #include "ui/snapshot.hpp"
 
 namespace tt::ui {
+
+/// What the export dialog asked for.
+struct ExportRequest {
+  std::filesystem::path path;  // .glb, .obj or .ply: the format
+  bool animation = true;       // glTF: the tracked poses as an animation
+  bool texture = true;         // bake a texture from the capture's views
+  int frame = 0;               // OBJ/PLY: the frame whose pose shapes the mesh
+};
 
 /// Copies of what a step reads (taken on the UI thread when it starts).
 struct JobInputs {
@@ -26,7 +35,9 @@ struct JobInputs {
   std::shared_ptr<const body::SkinnedModel> model;  // the current skinned model, if any
   std::vector<Eigen::VectorXd> poses;                // its tracked poses (may be empty)
   std::filesystem::path model_dir;                   // where the model lives (final/, iter_NN/)
+  geometry::Mesh rigid;                              // the shown mesh when there is no skinned model
   int texture_size = 1024;                           // export options
+  ExportRequest export_request;
 };
 
 /// What a running step hands back to the UI.
@@ -34,6 +45,7 @@ struct JobOutputs {
   Latest<std::vector<Eigen::VectorXd>> poses;  // θ_t while tracking improves them
   Latest<body::SkinnedModel> model;             // a new skinned model (refinement)
   Latest<pipeline::PlacedSkeleton> skeleton;    // the automatic guess
+  Latest<std::string> written;                  // a file the step wrote, described for the log
   std::atomic<bool> project_changed{false};    // files were written: reload at the end
 };
 

@@ -56,7 +56,8 @@ ModelExportReport export_model(const body::SkinnedModel& model, const std::vecto
     g.fps = opt.fps;
     rep.gltf = export_glb(model, poses, atlas, tex, out, g);
   } else {
-    const geometry::Mesh shape = poses.empty() ? model.rest : body::pose_mesh(model, poses.front());
+    const size_t t = std::min(static_cast<size_t>(std::max(0, opt.mesh_frame)), poses.empty() ? 0 : poses.size() - 1);
+    const geometry::Mesh shape = poses.empty() ? model.rest : body::pose_mesh(model, poses[t]);
     export_mesh(texture::atlas_mesh(shape, atlas), out, tex);
   }
   rep.write_seconds = since(t0);

@@ -21,6 +21,7 @@ struct ModelExportOptions {
   int texture_size = 1024;
   bool animation = true;          // glTF only
   double fps = 10.0;              // glTF only
+  int mesh_frame = 0;             // OBJ/PLY: the frame whose pose shapes the mesh
   texture::AtlasOptions atlas;    // texture_size is taken from above
   texture::BakeOptions bake;
 };

@@ -1,6 +1,7 @@
 #include "tests/ui/demo_fixture.hpp"
 
 #include <cmath>
+#include <sstream>
 
 #include <Eigen/Geometry>
 
@@ -9,10 +10,23 @@
 #include "core/pipeline/project.hpp"
 #include "core/render/gl_context.hpp"
 #include "core/render/renderer.hpp"
+#include "ui/host.hpp"
+#include "ui/script.hpp"
+#include "ui/studio.hpp"
 
 namespace tt::test {
 
 namespace fs = std::filesystem;
+
+ScriptRun run_script(ui::Studio& studio, ui::Host& host, const std::string& script) {
+  std::ostringstream out;
+  ui::ScriptRunner r(studio, host, ui::parse_script(script, "test"), out);
+  while (r.before_frame()) {
+    studio.frame(r.capture_target());
+    r.after_frame();
+  }
+  return {out.str(), r.failed(), r.error()};
+}
 
 body::SkinnedModel box_figure(const body::Skeleton& s) {
   body::SkinnedModel m;

@@ -8,7 +8,22 @@
 
 #include "core/body/skinning.hpp"
 
+namespace tt::ui {
+class Studio;
+class Host;
+}  // namespace tt::ui
+
 namespace tt::test {
+
+/// What a studio script printed, and whether (and why) it failed.
+struct ScriptRun {
+  std::string out;
+  bool failed = false;
+  std::string error;
+};
+
+/// Runs a script (ui/script.hpp) in `studio`, one step per frame, until it ends.
+ScriptRun run_script(ui::Studio& studio, ui::Host& host, const std::string& script);
 
 struct DemoPaths {
   std::filesystem::path capture, project;

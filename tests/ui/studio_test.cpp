@@ -18,21 +18,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct ScriptRun {
-  std::string out;
-  bool failed = false;
-  std::string error;
-};
-
-ScriptRun run_script(tt::ui::Studio& studio, tt::ui::Host& host, const std::string& script) {
-  std::ostringstream out;
-  tt::ui::ScriptRunner r(studio, host, tt::ui::parse_script(script, "test"), out);
-  while (r.before_frame()) {
-    studio.frame(r.capture_target());
-    r.after_frame();
-  }
-  return {out.str(), r.failed(), r.error()};
-}
+using tt::test::run_script;
+using tt::test::ScriptRun;
 
 class StudioHeadless : public ::testing::Test {
  protected:
