@@ -90,8 +90,9 @@ class WindowHost final : public Host {
   bool open() const override { return !ctx_.should_close(); }
   void request_close() override { ctx_.request_close(); }
   void keep_open() override { glfwSetWindowShouldClose(ctx_.window(), GLFW_FALSE); }
+  void wake() override { glfwPostEmptyEvent(); }
   void begin_frame() override {
-    glfwPollEvents();
+    wait_or_poll();
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     apply_synthetic_input();
@@ -119,7 +120,23 @@ class WindowHost final : public Host {
   void size(int& w, int& h) const override { ctx_.framebuffer_size(w, h); }
 
  private:
+  // Frames drawn without waiting after an event: ImGui updates hover, popups and layout over
+  // the next frame or two.
+  static constexpr int kFramesAfterEvent = 3;
+
+  void wait_or_poll() {
+    if (idle_wait_s_ <= 0 || settle_frames_ > 0 || (input_.active && !input_.passive)) {
+      glfwPollEvents();
+      settle_frames_ = std::max(0, settle_frames_ - 1);
+      return;
+    }
+    const unsigned long before = ctx_.event_count();
+    glfwWaitEventsTimeout(idle_wait_s_);
+    if (ctx_.event_count() != before) settle_frames_ = kFramesAfterEvent;  // input, not a job's wake-up
+  }
+
   WindowContext ctx_;
+  int settle_frames_ = kFramesAfterEvent;
 };
 
 class HeadlessHost final : public Host {

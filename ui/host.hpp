@@ -24,6 +24,7 @@ struct SyntheticInput {
   float wheel = 0;                    // consumed by the next frame
   std::array<bool, 512> keys_down{};
   bool ctrl = false, shift = false;
+  bool passive = false;  // the script only waits (for a job): the window paces itself as in use
 };
 
 class Host {
@@ -42,6 +43,12 @@ class Host {
   /// frame as BGR, row 0 at the top.
   virtual void end_frame(cv::Mat* capture = nullptr) = 0;
   virtual std::vector<std::string> take_dropped_paths() = 0;
+  /// How long the next begin_frame may wait for an event before drawing (0: draw at once). A
+  /// window sleeps in glfwWaitEventsTimeout and, after an event, draws a few frames without
+  /// waiting (ImGui settles hover and popups over a frame or two); the headless host never waits.
+  void set_idle_wait(double seconds) { idle_wait_s_ = seconds; }
+  /// Ends a wait from any thread (a job's progress or end).
+  virtual void wake() {}
   virtual void size(int& w, int& h) const = 0;
 
   SyntheticInput& input() { return input_; }
@@ -58,6 +65,7 @@ class Host {
   /// Between the backends' frame start and ImGui::NewFrame: `down(key)` is the key's real state.
   void take_reserved_keys(const std::function<bool(int)>& down);
   SyntheticInput input_;
+  double idle_wait_s_ = 0;
 
  private:
   struct Reserved {

@@ -2,33 +2,18 @@
 
 #include <condition_variable>
 
-#include <sys/resource.h>
-#include <sys/syscall.h>
-#include <unistd.h>
-
-#include <tbb/task_scheduler_observer.h>
-
 namespace tt::ui {
 
 namespace {
-
-// Jobs run below the UI's priority (nice 10): on a machine of two cores the stage's thread and
-// the shared pool's workers yield to the UI thread, which keeps drawing while a stage computes.
-void lower_this_thread() { setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 10); }
-
-class LowPriorityWorkers final : public tbb::task_scheduler_observer {
- public:
-  LowPriorityWorkers() { observe(true); }
-  void on_scheduler_entry(bool is_worker) override {
-    if (is_worker) lower_this_thread();
-  }
-};
-
+// Progress wakes the UI at most this often (it draws only when something changed).
+constexpr auto kWakeInterval = std::chrono::milliseconds(200);
 }  // namespace
 
-JobRunner::JobRunner() {
-  static LowPriorityWorkers workers;
-  (void)workers;
+JobRunner::JobRunner() = default;
+
+void JobRunner::set_wake(std::function<void()> wake) {
+  std::lock_guard<std::mutex> g(mutex_);
+  wake_ = std::move(wake);
 }
 
 void JobRunner::reset() {
@@ -70,14 +55,22 @@ bool JobRunner::start(const std::string& name, JobFn fn) {
   cancel_pending_ = false;
   lock.unlock();
   worker_ = std::jthread([this, fn = std::move(fn)](std::stop_token st) {
-    lower_this_thread();
     JobContext ctx;
     ctx.stop = st;
     ctx.on_progress = [this](const ProgressInfo& p) {
-      std::lock_guard<std::mutex> g(mutex_);
-      status_.fraction = std::clamp(p.fraction, 0.0, 1.0);
-      status_.phase = p.phase;
-      status_.message = p.message;
+      std::function<void()> wake;
+      {
+        std::lock_guard<std::mutex> g(mutex_);
+        status_.fraction = std::clamp(p.fraction, 0.0, 1.0);
+        status_.phase = p.phase;
+        status_.message = p.message;
+        const auto now = Clock::now();
+        if (now - last_wake_ >= kWakeInterval) {
+          last_wake_ = now;
+          wake = wake_;
+        }
+      }
+      if (wake) wake();
     };
     try {
       fn(ctx);
@@ -94,7 +87,16 @@ bool JobRunner::start(const std::string& name, JobFn fn) {
 }
 
 void JobRunner::finish(JobState s, const std::string& error) {
-  std::lock_guard<std::mutex> g(mutex_);
+  std::function<void()> wake;
+  {
+    std::lock_guard<std::mutex> g(mutex_);
+    finish_locked(s, error);
+    wake = wake_;
+  }
+  if (wake) wake();
+}
+
+void JobRunner::finish_locked(JobState s, const std::string& error) {
   const auto now = Clock::now();
   status_.state = s;
   status_.error = error;

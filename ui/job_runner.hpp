@@ -42,9 +42,13 @@ class JobRunner {
   JobRunner(const JobRunner&) = delete;
   JobRunner& operator=(const JobRunner&) = delete;
 
+  /// Called from the worker (any thread) on progress, at most every 200 ms, and when the job
+  /// ends: the studio wakes its window to draw the change.
+  void set_wake(std::function<void()> wake);
   /// Back to "no job has run" (another project was opened); nothing happens while one runs.
   void reset();
-  /// Starts `fn` on a worker thread; false (and nothing started) while another job runs.
+  /// Starts `fn` on a worker thread at normal priority; false (and nothing started) while
+  /// another job runs.
   bool start(const std::string& name, JobFn fn);
   /// Requests a stop; the worker returns at its next check_stop().
   void cancel();
@@ -56,11 +60,14 @@ class JobRunner {
  private:
   using Clock = std::chrono::steady_clock;
   void finish(JobState s, const std::string& error);
+  void finish_locked(JobState s, const std::string& error);
   mutable std::mutex mutex_;
   mutable std::condition_variable done_cv_;
   JobStatus status_;
   Clock::time_point started_, cancel_requested_;
   bool cancel_pending_ = false;
+  std::function<void()> wake_;
+  Clock::time_point last_wake_;
   std::jthread worker_;
 };
 

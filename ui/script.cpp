@@ -211,6 +211,7 @@ bool ScriptRunner::before_frame() {
     const ScriptCommand& c = cmds_[pc_];
     const double elapsed_ms = std::chrono::duration<double, std::milli>(Clock::now() - phase_start_).count();
     const std::string& n = c.name;
+    host_.input().passive = n == "wait_job";
     if (n == "open" || n == "frame") {
       if (phase_ == 0) {
         if (n == "open" && !studio_.open(c.args[0])) {

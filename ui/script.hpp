@@ -15,7 +15,8 @@
 //   shading shaded|textured|weights|distance
 //   start_job STEP                 start a step (see studio_steps())
 //   wait_ms N | wait_frames N      keep drawing
-//   wait_job [TIMEOUT_MS]          until the job is no longer running (fails on timeout)
+//   wait_job [TIMEOUT_MS]          until the job is no longer running (fails on timeout); a
+//                                  window draws meanwhile as it would in use (on progress)
 //   cancel_job                     request the running job to stop
 //   assert_job_stopped_within_ms N fails unless the job stopped within N ms of cancel_job
 //   assert_job_state STATE         done|cancelled|failed|running|idle

@@ -37,6 +37,7 @@ Studio::Studio(Host& host) : host_(host) {
   });
   overlay_program_ = render::compile_program(shaders::ui_overlay_vs, shaders::ui_overlay_fs, "ui_overlay");
   glGenVertexArrays(1, &empty_vao_);
+  jobs_.set_wake([&host] { host.wake(); });
   host_.set_reserved_keys({GLFW_KEY_LEFT, GLFW_KEY_RIGHT, GLFW_KEY_HOME, GLFW_KEY_END, GLFW_KEY_SPACE});
   std::snprintf(export_path_, sizeof export_path_, "%s", "");
 }
@@ -260,6 +261,14 @@ void Studio::reload_outputs() {
 }
 
 // ---------------------------------------------------------------- per frame
+namespace {
+std::string seconds_text(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f s", s);
+  return b;
+}
+}  // namespace
+
 void Studio::take_snapshots() {
   if (job_out_) {
     if (auto p = job_out_->poses.take_if_newer(poses_seen_)) live_poses_ = p;
@@ -280,7 +289,7 @@ void Studio::take_snapshots() {
   if (st.state != last_job_state_) {
     if (last_job_state_ == JobState::kRunning) {
       if (st.state == JobState::kFailed) message("job " + st.name + " failed: " + st.error);
-      else message("job " + st.name + " " + job_state_name(st.state));
+      else message("job " + st.name + " " + job_state_name(st.state) + " after " + seconds_text(st.elapsed_s));
       if (st.state == JobState::kDone) {
         step_skeleton_version_[st.name] = committed_edits_;
         if (st.name == "loop") settings_stale_.clear();
@@ -432,6 +441,7 @@ bool Studio::frame(cv::Mat* capture_out) {
   draw_question();
   const auto t_draw = Clock::now();
   host_.end_frame(capture_out);
+  host_.set_idle_wait(idle_wait_s());
   const auto t_end = Clock::now();
   frame_times_.push_back(std::chrono::duration<double>(t_end - t0).count());
   if (profile_) {
@@ -449,6 +459,18 @@ bool Studio::frame(cv::Mat* capture_out) {
     }
   }
   return host_.open();
+}
+
+// How long the window may sleep before the next frame: it draws at once while something moves
+// (a drag, a held button, images decoding, a distance shading being computed), at the next
+// playback step while playing, a few times a second while a job runs (its progress also wakes
+// it) and rarely when idle.
+double Studio::idle_wait_s() const {
+  if (drag_.bone >= 0 || ImGui::IsAnyMouseDown() || !cache_.idle() || gt_pending_.valid()) return 0;
+  if (playing_ && frame_count() > 1) return std::max(0.0, 1.0 / std::max(1.f, play_fps_) - play_accum_);
+  if (jobs_.running() || closing_) return 0.5;
+  if (ImGui::GetIO().WantTextInput) return 0.5;  // the text cursor blinks
+  return 2.0;
 }
 
 // ---------------------------------------------------------------- questions

@@ -143,6 +143,7 @@ class Studio {
   void update_posed_mesh();
   void handle_shortcuts();
   void handle_close_request();
+  double idle_wait_s() const;
   void draw_question();
   void draw_menu();
   void draw_layout();

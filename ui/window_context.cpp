@@ -10,11 +10,27 @@ namespace {
 std::string g_glfw_error;
 void on_glfw_error(int code, const char* what) { g_glfw_error = std::to_string(code) + " " + (what ? what : ""); }
 
+WindowContext::Events* events_of(GLFWwindow* w) { return static_cast<WindowContext::Events*>(glfwGetWindowUserPointer(w)); }
+
 void on_drop(GLFWwindow* w, int count, const char** paths) {
-  auto* self = static_cast<std::vector<std::string>*>(glfwGetWindowUserPointer(w));
-  if (!self) return;
-  for (int i = 0; i < count; ++i) self->emplace_back(paths[i]);
+  auto* e = events_of(w);
+  if (!e) return;
+  for (int i = 0; i < count; ++i) e->dropped.emplace_back(paths[i]);
+  ++e->count;
 }
+
+// Every input or window event counts (ImGui's GLFW backend, installed after these, chains to them).
+void count(GLFWwindow* w) {
+  if (auto* e = events_of(w)) ++e->count;
+}
+void on_cursor(GLFWwindow* w, double, double) { count(w); }
+void on_button(GLFWwindow* w, int, int, int) { count(w); }
+void on_scroll(GLFWwindow* w, double, double) { count(w); }
+void on_key(GLFWwindow* w, int, int, int, int) { count(w); }
+void on_char(GLFWwindow* w, unsigned) { count(w); }
+void on_focus(GLFWwindow* w, int) { count(w); }
+void on_size(GLFWwindow* w, int, int) { count(w); }
+void on_refresh(GLFWwindow* w) { count(w); }
 }  // namespace
 
 WindowContext::WindowContext(int width, int height, const std::string& title) {
@@ -41,8 +57,17 @@ WindowContext::WindowContext(int width, int height, const std::string& title) {
     glfwTerminate();
     throw std::runtime_error("the window's OpenGL is older than 3.3");
   }
-  glfwSetWindowUserPointer(window_, &dropped_);
+  glfwSetWindowUserPointer(window_, &events_);
   glfwSetDropCallback(window_, on_drop);
+  glfwSetCursorPosCallback(window_, on_cursor);
+  glfwSetMouseButtonCallback(window_, on_button);
+  glfwSetScrollCallback(window_, on_scroll);
+  glfwSetKeyCallback(window_, on_key);
+  glfwSetCharCallback(window_, on_char);
+  glfwSetWindowFocusCallback(window_, on_focus);
+  glfwSetCursorEnterCallback(window_, on_focus);
+  glfwSetFramebufferSizeCallback(window_, on_size);
+  glfwSetWindowRefreshCallback(window_, on_refresh);
 }
 
 WindowContext::~WindowContext() {
@@ -61,7 +86,7 @@ void WindowContext::swap_buffers() { glfwSwapBuffers(window_); }
 void WindowContext::framebuffer_size(int& w, int& h) const { glfwGetFramebufferSize(window_, &w, &h); }
 std::vector<std::string> WindowContext::take_dropped_paths() {
   std::vector<std::string> out;
-  out.swap(dropped_);
+  out.swap(events_.dropped);
   return out;
 }
 

@@ -34,11 +34,18 @@ class WindowContext final : public render::GlContext {
   /// Paths dropped onto the window since the last call.
   std::vector<std::string> take_dropped_paths();
   int gl_version() const { return gl_version_; }
+  /// Input and window events (mouse, keys, focus, resize, drops) received so far.
+  unsigned long event_count() const { return events_.count; }
+
+  struct Events {
+    std::vector<std::string> dropped;
+    unsigned long count = 0;
+  };
 
  private:
   GLFWwindow* window_ = nullptr;
   int gl_version_ = 0;
-  std::vector<std::string> dropped_;
+  Events events_;
 };
 
 }  // namespace tt::ui

@@ -1,6 +1,8 @@
 // `turntable studio` as a process: headless through EGL, in a window under Xvfb, and killed in
 // the middle of a job without losing the saved edit.
+#include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -99,6 +101,47 @@ TEST(StudioCli, KillingTheProcessMidJobLosesNoSavedEdit) {
   EXPECT_LT((J[s.skeleton.bone_index("radius_l")] - printed).norm(), 1e-12);
   for (const auto& e : fs::directory_iterator(demo.project))
     EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+// CPU seconds (user + system) a process has used so far, from /proc/PID/stat.
+double cpu_seconds(pid_t pid) {
+  const std::string stat = slurp("/proc/" + std::to_string(pid) + "/stat");
+  std::istringstream rest(stat.substr(stat.rfind(')') + 2));
+  std::string field;
+  double ticks = 0;
+  for (int i = 3; i <= 15 && rest >> field; ++i)
+    if (i == 14 || i == 15) ticks += std::stod(field);
+  return ticks / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
+// An idle studio window draws only when something changes: under Xvfb with a project open and
+// nothing happening it uses a small fraction of a core (it redrew continuously before).
+TEST(StudioCli, IdleWindowUsesLittleCpu) {
+  if (std::system("command -v xvfb-run > /dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run not installed";
+  tt::test::TempDir dir;
+  const auto demo = tt::test::make_demo(dir.path(), 4, 320, 240);
+  const fs::path pid_file = dir / "pid", out = dir / "out.txt";
+  const std::string cmd = "xvfb-run -a -s '-screen 0 1280x800x24' sh -c 'echo $$ > " + pid_file.string() +
+                          "; exec env XDG_CONFIG_HOME=" + (dir / "config").string() + " " + TT_TURNTABLE_EXE +
+                          " studio --size 1280x800 " + demo.project.string() + "' > " + out.string() + " 2>&1 &";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  bool opened = false;
+  for (int i = 0; i < 400 && !opened; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    opened = slurp(out).find("studio: opened") != std::string::npos && fs::exists(pid_file);
+  }
+  ASSERT_TRUE(opened) << slurp(out);
+  const pid_t pid = static_cast<pid_t>(std::stol(slurp(pid_file)));
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // the views load and settle
+  const double c0 = cpu_seconds(pid);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::this_thread::sleep_for(std::chrono::seconds(5));
+  const double used = cpu_seconds(pid) - c0;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  kill(pid, SIGTERM);
+  for (int i = 0; i < 100 && kill(pid, 0) == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::printf("idle studio window (Xvfb, 1280x800): %.1f%% of a core over %.1f s\n", 100 * used / wall, wall);
+  EXPECT_LT(used / wall, 0.05) << slurp(out);
 }
 
 TEST(StudioCli, WindowUnderXvfb) {

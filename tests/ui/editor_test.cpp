@@ -1,7 +1,14 @@
 // Skeleton editing, jobs, script parsing, report series and view maths: the studio's logic
 // without a window.
+#include <atomic>
 #include <chrono>
 #include <thread>
+
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <tbb/parallel_for.h>
 
 #include <gtest/gtest.h>
 
@@ -123,6 +130,33 @@ TEST(JobRunner, ReportsProgressCancelsPromptlyAndKeepsErrors) {
   ASSERT_TRUE(jobs.wait_for(std::chrono::milliseconds(500)));
   EXPECT_EQ(jobs.status().state, tt::ui::JobState::kFailed);
   EXPECT_NE(jobs.status().error.find("frames"), std::string::npos);
+}
+
+// Jobs run at the UI's own priority (the stage's thread and the shared pool's workers), and wake
+// the UI on progress, at most every 200 ms, and when they end.
+TEST(JobRunner, RunsAtNormalPriorityAndWakesTheUiSparingly) {
+  const int ui_nice = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+  tt::ui::JobRunner jobs;
+  std::atomic<int> wakes{0};
+  jobs.set_wake([&wakes] { ++wakes; });
+  std::atomic<int> job_nice{-100}, worst_worker_nice{-100};
+  ASSERT_TRUE(jobs.start("nice", [&](const tt::JobContext& ctx) {
+    job_nice = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+    tbb::parallel_for(0, 64, [&](int) {
+      const int n = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+      for (int w = worst_worker_nice; n > w && !worst_worker_nice.compare_exchange_weak(w, n);) {
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    });
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(500); ++i)
+      ctx.report(0.5, "spin", std::to_string(i));  // thousands of reports
+  }));
+  ASSERT_TRUE(jobs.wait_for(std::chrono::seconds(10)));
+  EXPECT_EQ(job_nice, ui_nice);
+  EXPECT_EQ(worst_worker_nice, ui_nice);
+  EXPECT_GE(wakes, 2);  // progress and the end
+  EXPECT_LE(wakes, 5);  // 500 ms of progress: at most 3 wakes, plus the end
 }
 
 TEST(Script, ParsesCommandsAndRejectsBadLines) {
