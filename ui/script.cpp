@@ -38,7 +38,7 @@ const std::map<std::string, std::pair<int, int>>& arity() {
       {"focus_item", {2, 2}},    {"assert_focus", {2, 2}}, {"assert_frame", {1, 1}},
       {"assert_playing", {1, 1}}, {"confirm", {1, 1}},     {"assert_no_question", {0, 0}},
       {"reset_skeleton", {0, 0}}, {"ask_cancel_job", {0, 0}}, {"close_window", {0, 0}},
-      {"wait_closed", {1, 1}},   {"wait_file", {2, 2}},   {"export_option", {2, 2}}, {"export", {0, 0}}};
+      {"wait_closed", {1, 1}},   {"wait_file", {2, 2}},     {"assert_source", {1, 1}},   {"export_option", {2, 2}}, {"export", {0, 0}}};
   return a;
 }
 
@@ -448,6 +448,12 @@ int ScriptRunner::step_checks(const ScriptCommand& c) {
     } else if (ImGui::GetFocusID() != id) {
       return fail("the keyboard focus is not on '" + c.args[1] + "' in " + c.args[0]), 0;
     }
+    next();
+    return 1;
+  }
+  if (n == "assert_source") {
+    const std::string got = studio_.editor().empty() ? "none" : studio_.editor().current().source;
+    if (got != c.args[0]) return fail("the skeleton's source is " + got + ", expected " + c.args[0]), 0;
     next();
     return 1;
   }

@@ -26,7 +26,7 @@
 //   reset_frame_times              start measuring afresh
 //   focus_item WINDOW LABEL        put the keyboard focus on a widget, as Tab would
 //   assert_focus WINDOW LABEL      fails unless the keyboard focus is still on it
-//   assert_frame N | assert_playing true|false
+//   assert_frame N | assert_playing true|false | assert_source auto|edited (the skeleton's label)
 //   reset_skeleton | ask_cancel_job | close_window   what the Reset, Cancel and window close
 //                                  buttons do (each asks first where it is destructive)
 //   confirm yes|no                 answers the studio's question (fails when nothing is asked)
