@@ -125,13 +125,16 @@ class WindowHost final : public Host {
   static constexpr int kFramesAfterEvent = 3;
 
   void wait_or_poll() {
+    last_wait_s_ = 0;
     if (idle_wait_s_ <= 0 || settle_frames_ > 0 || (input_.active && !input_.passive)) {
       glfwPollEvents();
       settle_frames_ = std::max(0, settle_frames_ - 1);
       return;
     }
     const unsigned long before = ctx_.event_count();
+    const auto t0 = std::chrono::steady_clock::now();
     glfwWaitEventsTimeout(idle_wait_s_);
+    last_wait_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (ctx_.event_count() != before) settle_frames_ = kFramesAfterEvent;  // input, not a job's wake-up
   }
 

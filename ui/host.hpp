@@ -49,6 +49,8 @@ class Host {
   void set_idle_wait(double seconds) { idle_wait_s_ = seconds; }
   /// Ends a wait from any thread (a job's progress or end).
   virtual void wake() {}
+  /// Seconds the last begin_frame slept waiting for an event (not part of a frame's cost).
+  double last_wait_s() const { return last_wait_s_; }
   virtual void size(int& w, int& h) const = 0;
 
   SyntheticInput& input() { return input_; }
@@ -65,7 +67,7 @@ class Host {
   /// Between the backends' frame start and ImGui::NewFrame: `down(key)` is the key's real state.
   void take_reserved_keys(const std::function<bool(int)>& down);
   SyntheticInput input_;
-  double idle_wait_s_ = 0;
+  double idle_wait_s_ = 0, last_wait_s_ = 0;
 
  private:
   struct Reserved {

@@ -443,10 +443,10 @@ bool Studio::frame(cv::Mat* capture_out) {
   host_.end_frame(capture_out);
   host_.set_idle_wait(idle_wait_s());
   const auto t_end = Clock::now();
-  frame_times_.push_back(std::chrono::duration<double>(t_end - t0).count());
+  frame_times_.push_back(std::chrono::duration<double>(t_end - t0).count() - host_.last_wait_s());
   if (profile_) {
     const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
-    profile_sums_[0] += ms(t0, t_begin);
+    profile_sums_[0] += ms(t0, t_begin) - 1000 * host_.last_wait_s();
     profile_sums_[1] += ms(t_begin, t_pump);
     profile_sums_[2] += ms(t_pump, t_pose);
     profile_sums_[3] += ms(t_pose, t_draw);

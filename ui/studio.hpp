@@ -113,7 +113,7 @@ class Studio {
   /// Screen position (pixels, top-left origin) of a joint in a camera's image view or in the 3D
   /// viewport (camera "3d"), as drawn in the last frame; nullopt when not visible.
   std::optional<Eigen::Vector2d> joint_on_screen(const std::string& view, int bone) const;
-  /// Seconds each frame took, from begin to presented.
+  /// Seconds each frame took, from begin to presented (without the window's wait for events).
   const std::vector<double>& frame_times() const { return frame_times_; }
   /// True when the image views of the current frame are decoded and shown.
   bool views_ready() const;

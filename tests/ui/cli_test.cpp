@@ -138,7 +138,7 @@ TEST(StudioCli, IdleWindowUsesLittleCpu) {
   std::this_thread::sleep_for(std::chrono::seconds(5));
   const double used = cpu_seconds(pid) - c0;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  kill(pid, SIGTERM);
+  kill(pid, SIGKILL);  // the program catches SIGTERM (for its command-line jobs); xvfb-run then ends
   for (int i = 0; i < 100 && kill(pid, 0) == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   std::printf("idle studio window (Xvfb, 1280x800): %.1f%% of a core over %.1f s\n", 100 * used / wall, wall);
   EXPECT_LT(used / wall, 0.05) << slurp(out);
