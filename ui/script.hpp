@@ -15,7 +15,8 @@
 //   shading shaded|textured|weights|distance
 //   start_job STEP                 start a step (see studio_steps())
 //   wait_ms N | wait_frames N      keep drawing
-//   wait_job [TIMEOUT_MS]          until the job is no longer running (fails on timeout)
+//   wait_job [TIMEOUT_MS]          until the job is no longer running (fails on timeout); a
+//                                  window draws meanwhile as it would in use (on progress)
 //   cancel_job                     request the running job to stop
 //   assert_job_stopped_within_ms N fails unless the job stopped within N ms of cancel_job
 //   assert_job_state STATE         done|cancelled|failed|running|idle
@@ -23,6 +24,18 @@
 //   print_joint NAME               "joint NAME x y z" (table frame, full precision)
 //   print_frame_times              count, median, 95th percentile and max frame time (ms)
 //   reset_frame_times              start measuring afresh
+//   focus_item WINDOW LABEL        put the keyboard focus on a widget, as Tab would
+//   assert_focus WINDOW LABEL      fails unless the keyboard focus is still on it
+//   assert_frame N | assert_playing true|false | assert_source auto|edited (the skeleton's label)
+//   reset_skeleton | ask_cancel_job | close_window   what the Reset, Cancel and window close
+//                                  buttons do (each asks first where it is destructive)
+//   confirm yes|no                 answers the studio's question (fails when nothing is asked)
+//   assert_no_question
+//   export_option NAME VALUE       the export dialog's fields: path, format glb|obj|ply,
+//                                  animation|texture true|false, texture_size N
+//   export                         the dialog's Export button (asks before overwriting)
+//   wait_file REL TIMEOUT_MS       until the project folder holds REL (a stage's output)
+//   wait_closed TIMEOUT_MS         until the studio's window has closed (ends the script)
 //   quit
 #include <chrono>
 #include <iosfwd>
@@ -64,6 +77,7 @@ class ScriptRunner {
   using Clock = std::chrono::steady_clock;
   void fail(const std::string& why);
   void next();
+  int step_checks(const ScriptCommand& c);
   bool drag(const std::string& view, double dx, double dy);
 
   Studio& studio_;
