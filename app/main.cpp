@@ -10,6 +10,8 @@
 #include <unistd.h>
 #include <vector>
 
+#include <opencv2/core/utils/logger.hpp>
+
 #include "app/command.hpp"
 #include "core/util/error.hpp"
 
@@ -89,6 +91,8 @@ int main(int argc, char** argv) {
   using namespace tt::app;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  // A file OpenCV cannot read becomes one InputError line naming it; OpenCV's own warnings would add more.
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
   CLI::App app{"Turntable Studio: human body scans from a two-camera turntable rig.\n"
                "Tracks the subject's small joint motion with a skinned skeleton and fuses every\n"
                "silhouette into one textured, rigged model (glTF)."};

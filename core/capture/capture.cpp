@@ -1,6 +1,8 @@
 #include "core/capture/capture.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <fstream>
 #include <iomanip>
 #include <regex>
 #include <sstream>
@@ -131,20 +133,76 @@ bool Capture::has_masks(int c) const {
 
 bool Capture::has_ground_truth() const { return fs::is_directory(root / "ground_truth"); }
 
-cv::Mat Capture::load_image(int c, int t) const {
-  const fs::path p = image_path(c, t);
-  cv::Mat img = cv::imread(p.string(), cv::IMREAD_COLOR);
-  if (img.empty())
-    input_error(p.string() + ": missing or unreadable image (camera " + cameras.at(c).name + ", frame " + std::to_string(t) + ")");
+namespace {
+
+bool is_png(std::string_view b) { return b.size() >= 8 && b.substr(0, 8) == "\x89PNG\r\n\x1a\n"; }
+
+/// Width and height from a PNG's IHDR chunk (bytes 16-23, big-endian); nullopt when short.
+std::optional<cv::Size> png_header_size(std::string_view b) {
+  if (!is_png(b) || b.size() < 24 || b.substr(12, 4) != "IHDR") return std::nullopt;
+  const auto be32 = [&](size_t o) {
+    std::uint32_t v = 0;
+    for (size_t k = 0; k < 4; ++k) v = (v << 8) | static_cast<unsigned char>(b[o + k]);
+    return v;
+  };
+  const std::uint32_t w = be32(16), h = be32(20);
+  if (w == 0 || h == 0 || w > (1u << 30) || h > (1u << 30)) return std::nullopt;
+  return cv::Size(static_cast<int>(w), static_cast<int>(h));
+}
+
+/// Reads an image file (what: "image", "mask"; t < 0: not a frame's). A PNG is checked before it is decoded: its
+/// header's size against the camera's (a huge claimed size is not allocated) and its end (a
+/// truncated file lacks the IEND chunk); OpenCV would only log such failures.
+cv::Mat read_checked(const fs::path& p, int flags, const std::string& what, const Camera& cam, int t) {
+  const std::string at = " (camera " + cam.name + (t >= 0 ? ", frame " + std::to_string(t) : std::string()) + ")";
+  if (!fs::is_regular_file(p)) input_error(p.string() + ": missing " + what + at);
+  if (p.extension() != ".png" && p.extension() != ".PNG") {
+    cv::Mat img = cv::imread(p.string(), flags);
+    if (img.empty()) input_error(p.string() + ": unreadable " + what + at);
+    return img;
+  }
+  const std::string bytes = read_file(p);
+  if (!is_png(bytes)) input_error(p.string() + ": not a PNG file" + at);
+  const auto size = png_header_size(bytes);
+  if (!size) input_error(p.string() + ": truncated or malformed PNG header" + at);
+  if (size->width != cam.width || size->height != cam.height)
+    input_error(p.string() + ": " + what + " is " + std::to_string(size->width) + "x" + std::to_string(size->height) +
+                ", camera " + cam.name + " is " + std::to_string(cam.width) + "x" + std::to_string(cam.height) + at);
+  const size_t tail = std::min<size_t>(bytes.size(), 256);
+  if (std::string_view(bytes).substr(bytes.size() - tail).find("IEND") == std::string_view::npos)
+    input_error(p.string() + ": truncated PNG (the file ends before its IEND chunk)" + at);
+  cv::Mat img = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data())), flags);
+  if (img.empty()) input_error(p.string() + ": corrupt PNG data" + at);
   return img;
+}
+
+}  // namespace
+
+cv::Mat Capture::load_image(int c, int t) const {
+  return read_checked(image_path(c, t), cv::IMREAD_COLOR, "image", cameras.at(static_cast<size_t>(c)), t);
+}
+
+cv::Size Capture::image_size(int c, int t) const {
+  const fs::path p = image_path(c, t);
+  if (p.extension() != ".png" && p.extension() != ".PNG") return load_image(c, t).size();
+  // The header and the last 256 bytes (IEND) only: a truncated file fails here, not minutes later.
+  std::ifstream f(p, std::ios::binary | std::ios::ate);
+  const auto n = static_cast<std::streamoff>(f.tellg());
+  std::string head(24, '\0'), tail(static_cast<size_t>(std::min<std::streamoff>(n, 256)), '\0');
+  f.seekg(0);
+  f.read(head.data(), 24);
+  f.seekg(n - static_cast<std::streamoff>(tail.size()));
+  f.read(tail.data(), static_cast<std::streamsize>(tail.size()));
+  const auto s = png_header_size(head);
+  if (!f || !s || tail.find("IEND") == std::string::npos) return load_image(c, t).size();  // load_image says why
+  return *s;
 }
 
 cv::Mat Capture::load_mask(int c, int t) const {
   const fs::path p = mask_path(c, t);
-  cv::Mat m = cv::imread(p.string(), cv::IMREAD_UNCHANGED);
-  if (m.empty())
-    input_error(p.string() + ": missing or unreadable mask (camera " + cameras.at(c).name + ", frame " + std::to_string(t) + ")");
-  if (m.depth() != CV_8U) input_error(p.string() + ": mask is not 8-bit");
+  cv::Mat m = read_checked(p, cv::IMREAD_UNCHANGED, "mask", cameras.at(static_cast<size_t>(c)), t);
+  if (m.depth() != CV_8U)
+    input_error(p.string() + ": mask is not 8-bit (camera " + cameras.at(c).name + ", frame " + std::to_string(t) + ")");
   if (m.channels() == 3) cv::extractChannel(m, m, 0);
   else if (m.channels() == 4) cv::extractChannel(m, m, 0);
   cv::Mat out;
@@ -237,19 +295,16 @@ void validate_images(const Capture& cap) {
                     std::to_string(img.rows) + ", camera " + cam.name + " is " + std::to_string(cam.width) +
                     "x" + std::to_string(cam.height));
       if (masks) {
-        const fs::path mp = cap.mask_path(ci, ti);
-        const cv::Mat m = cv::imread(mp.string(), cv::IMREAD_UNCHANGED);
-        if (m.empty())
-          input_error(mp.string() + ": missing or unreadable mask (camera " + cam.name + ", frame " + std::to_string(t) + ")");
-        if (m.depth() != CV_8U) input_error(mp.string() + ": mask is not 8-bit (camera " + cam.name + ", frame " + std::to_string(t) + ")");
+        const cv::Mat m = cap.load_mask(ci, ti);
         if (m.cols != cam.width || m.rows != cam.height)
-          input_error(mp.string() + ": mask size differs from camera " + cam.name + "'s");
+          input_error(cap.mask_path(ci, ti).string() + ": mask is " + std::to_string(m.cols) + "x" +
+                      std::to_string(m.rows) + ", camera " + cam.name + " is " + std::to_string(cam.width) + "x" +
+                      std::to_string(cam.height));
       }
     }
     const fs::path bg = cap.background_path(static_cast<int>(c));
     if (fs::exists(bg)) {
-      const cv::Mat b = cv::imread(bg.string(), cv::IMREAD_COLOR);
-      if (b.empty()) input_error(bg.string() + ": unreadable background image");
+      const cv::Mat b = read_checked(bg, cv::IMREAD_COLOR, "background", cam, -1);
       if (b.cols != cam.width || b.rows != cam.height)
         input_error(bg.string() + ": background size differs from camera " + cam.name + "'s");
     }

@@ -43,6 +43,9 @@ struct Capture {
   /// Loaders (InputError naming the file on failure).
   cv::Mat load_image(int c, int t) const;   // CV_8UC3, BGR
   cv::Mat load_mask(int c, int t) const;    // CV_8UC1, 0 or 255 (>= 128 is the subject)
+  /// The image's size, from a PNG's header and end alone (other formats, and a PNG that looks
+  /// broken, are decoded: InputError naming the file).
+  cv::Size image_size(int c, int t) const;
 };
 
 /// Reads capture.json and checks everything that can be checked without opening images.

@@ -17,6 +17,7 @@
 #include "core/refine/bone_pieces.hpp"
 #include "core/refine/silhouette_fit.hpp"
 #include "core/refine/skinned_carve.hpp"
+#include "core/silhouette/input_sanity.hpp"
 #include "core/track/silhouette_renderer.hpp"
 #include "core/util/error.hpp"
 #include "core/util/file_io.hpp"
@@ -185,7 +186,14 @@ void stage_silhouettes(RunState& r) {
   std::vector<int> frames(static_cast<size_t>(r.T));
   for (int t = 0; t < r.T; ++t) frames[static_cast<size_t>(t)] = t;
   r.sils = silhouette::load_silhouettes(r.cap, r.recon, frames, 0.f, {}, r.ctx);
-  r.keys["silhouettes"] = hash_text(read_file(r.project.capture / "capture.json"));
+  // Input sanity (input_sanity.hpp): a camera whose silhouettes fill the image is left out, and
+  // the key says so, so that results made with it are not reused.
+  const silhouette::InputFindings found = silhouette::check_silhouette_set(r.cap, r.sils);
+  r.recon = r.sils.cameras;
+  r.report["warnings"] = found.warnings;
+  std::string key_text = read_file(r.project.capture / "capture.json");
+  for (int c : found.excluded) key_text += "\nexcluded camera " + r.cap.cameras[static_cast<size_t>(c)].name;
+  r.keys["silhouettes"] = hash_text(key_text);
   r.timing["segment"] = since(t0);
 }
 

@@ -87,7 +87,8 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
     run();
     if (name == options.until && name != "evaluate") {
       ctx.report(1.0, "done", "");
-      return {{"stage", name}, {"ran", r.log.ran()}, {"reused", r.log.reused()}};
+      return {{"stage", name}, {"ran", r.log.ran()}, {"reused", r.log.reused()},
+              {"warnings", r.report.value("warnings", json::array())}};
     }
   }
   r.timing["iterations"] = r.iteration_timing;

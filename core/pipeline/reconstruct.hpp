@@ -38,7 +38,9 @@ using SnapshotFn = std::function<void(const PipelineSnapshot&)>;
 
 /// Runs the pipeline for the project's capture, writing every artefact into the project
 /// folder; returns report.json's content (with options.until before the last stage: {"stage",
-/// "ran", "reused"}, and report.json is left as it was). tt::InputError for invalid settings or
+/// "ran", "reused", "warnings"}, and report.json is left as it was). report.json's `warnings`
+/// (lines naming camera and frames: input sanity, the quality gate) and `quality` ("good" or
+/// "poor", quality_gate.hpp). tt::InputError for invalid settings or
 /// an unknown stage name. Cancellation throws tt::Cancelled (finished steps stay
 /// saved and are reused next time).
 nlohmann::json reconstruct(const Project& project, const ReconstructOptions& options, const JobContext& ctx,
