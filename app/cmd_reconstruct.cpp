@@ -82,10 +82,15 @@ tt::app::Registrar reg(
         const auto report = tt::pipeline::reconstruct(project, o, tt::app::cli_job(a->quiet));
         tt::app::end_progress();
         if (a->json || report.contains("stage")) {
+          for (const auto& w : report.value("warnings", nlohmann::json::array())) std::cerr << "warning: " << w.get<std::string>() << "\n";
           std::cout << report.dump(2) << "\n";
         } else {
           const auto& h = report["heldout_jaccard"];
           std::cout << "project " << project.root.string() << "\n";
+          for (const auto& w : report.value("warnings", nlohmann::json::array())) std::cout << "warning: " << w.get<std::string>() << "\n";
+          std::cout << "  quality: " << report.value("quality", std::string("unknown"))
+                    << (report["quality"] == "poor" ? " (the model does not explain its own silhouettes; see the warning)" : "")
+                    << "\n";
           if (h["refined"].is_number())
             std::cout << "  held-out Jaccard: SFS " << h["sfs"].get<double>() << "  initial " << h["initial"].get<double>()
                       << "  refined " << h["refined"].get<double>() << "\n";

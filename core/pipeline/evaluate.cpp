@@ -235,25 +235,41 @@ std::optional<JointPositionError> joint_position_error(const body::Skeleton& a, 
 
 namespace tt::pipeline {
 
+std::vector<std::vector<double>> view_jaccard(const capture::Capture& cap, const std::vector<int>& cameras,
+                                              const std::function<cv::Mat(int, int)>& mask_of,
+                                              const geometry::Mesh& topology,
+                                              const std::function<std::vector<geometry::Vec3f>(int)>& mesh_at) {
+  const int T = static_cast<int>(cap.frames.size());
+  std::vector<std::vector<double>> out(static_cast<size_t>(T), std::vector<double>(cameras.size(), 0.0));
+  if (cameras.empty()) return out;
+  const auto renderer = track::make_silhouette_renderer(track::RenderBackend::kCpu, topology);
+  tt::parallel_for(0, static_cast<size_t>(T), [&](size_t t) {
+    const auto verts = mesh_at(static_cast<int>(t));
+    for (size_t k = 0; k < cameras.size(); ++k) {
+      const int c = cameras[k];
+      track::MaskBuffer buf;
+      renderer->render(verts, cap.cameras[static_cast<size_t>(c)], cap.camera_from_table(c, static_cast<int>(t)), buf);
+      out[t][k] = jaccard(buf.mask, mask_of(c, static_cast<int>(t)));
+    }
+  });
+  return out;
+}
+
 std::vector<double> heldout_jaccard_per_frame(const capture::Capture& cap, const std::vector<cv::Mat>& holdout_masks,
                                               const geometry::Mesh& topology,
                                               const std::function<std::vector<geometry::Vec3f>(int)>& mesh_at) {
   const std::vector<int> hold = cap.holdout_cameras();
-  const int T = static_cast<int>(cap.frames.size());
   if (hold.empty()) return {};
-  const auto renderer = track::make_silhouette_renderer(track::RenderBackend::kCpu, topology);
-  std::vector<double> out(static_cast<size_t>(T), 0.0);
-  tt::parallel_for(0, static_cast<size_t>(T), [&](size_t t) {
-    const auto verts = mesh_at(static_cast<int>(t));
+  const auto slot = [&](int c) { return static_cast<size_t>(std::find(hold.begin(), hold.end(), c) - hold.begin()); };
+  const auto per_view = view_jaccard(cap, hold, [&](int c, int t) {
+    return holdout_masks[static_cast<size_t>(t) * hold.size() + slot(c)];
+  }, topology, mesh_at);
+  std::vector<double> out;
+  for (const auto& v : per_view) {
     double sum = 0;
-    for (size_t h = 0; h < hold.size(); ++h) {
-      const int c = hold[h];
-      track::MaskBuffer buf;
-      renderer->render(verts, cap.cameras[static_cast<size_t>(c)], cap.camera_from_table(c, static_cast<int>(t)), buf);
-      sum += jaccard(buf.mask, holdout_masks[t * hold.size() + h]);
-    }
-    out[t] = sum / static_cast<double>(hold.size());
-  });
+    for (double j : v) sum += j;
+    out.push_back(sum / static_cast<double>(hold.size()));
+  }
   return out;
 }
 

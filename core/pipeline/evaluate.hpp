@@ -102,6 +102,13 @@ namespace tt::body { struct SkinnedModel; }
 
 namespace tt::pipeline {
 
+/// Jaccard of the model's silhouette against mask_of(c, t) for every frame t and camera
+/// cameras[k]: out[t][k]. mesh_at(t) as below. The one rendering of a model into the views.
+std::vector<std::vector<double>> view_jaccard(const capture::Capture& cap, const std::vector<int>& cameras,
+                                              const std::function<cv::Mat(int, int)>& mask_of,
+                                              const geometry::Mesh& topology,
+                                              const std::function<std::vector<geometry::Vec3f>(int)>& mesh_at);
+
 /// Held-out Jaccard per frame (mean over the holdout cameras): the model's silhouette in frame t
 /// against the holdout masks. mesh_at(t) gives the model's vertices in the table frame at frame t
 /// (a static mesh returns the same vertices for every t). Empty when there is no holdout camera.

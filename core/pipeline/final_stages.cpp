@@ -6,6 +6,7 @@
 #include "core/geometry/ply_io.hpp"
 #include "core/pipeline/evaluate.hpp"
 #include "core/pipeline/method_stages.hpp"
+#include "core/pipeline/quality_gate.hpp"
 #include "core/pipeline/stages.hpp"
 #include "core/refine/silhouette_fit.hpp"
 #include "core/util/file_io.hpp"
@@ -219,6 +220,12 @@ void stage_evaluate(RunState& r) {
   const json eval = evaluate_models(r.cap, r.sfs, r.initial, r.model, r.poses, r.project.path(""));
   for (auto& [k, v] : eval.items()) r.report[k] = v;
   r.report["model"] = topology_json(body::pose_mesh(r.model, r.poses[0]));
+  // The quality gate: the model against its own (reconstruct views') silhouettes.
+  const QualityGate gate = quality_gate(r.cap, r.sils, r.model, r.poses);
+  r.report["quality"] = gate.poor ? "poor" : "good";
+  r.report["quality_gate"] = gate.figures;
+  if (!r.report.contains("warnings")) r.report["warnings"] = json::array();
+  if (gate.poor) r.report["warnings"].push_back(gate.warning);
 }
 
 }  // namespace tt::pipeline

@@ -168,11 +168,12 @@ TEST(BadInputCli, ASubjectCutByTheTopBorderIsAWarningNamingTheCamera) {
   Broken b;
   const cv::Rect box = cv::boundingRect(cv::imread(b.mask("L", 0).string(), cv::IMREAD_GRAYSCALE));
   const int cut = box.y + box.height / 4;
-  for (int t = 0; t < kFrames; ++t)
-    for (const fs::path& f : {b.mask("L", t), b.image("L", t)}) {
-      const cv::Mat m = cv::imread(f.string(), cv::IMREAD_UNCHANGED);
-      ASSERT_TRUE(cv::imwrite(f.string(), m.rowRange(cut, m.rows).clone()));
-    }
+  std::vector<fs::path> files = {b.cap / "background" / "L.png"};
+  for (int t = 0; t < kFrames; ++t) files.insert(files.end(), {b.mask("L", t), b.image("L", t)});
+  for (const fs::path& f : files) {
+    const cv::Mat m = cv::imread(f.string(), cv::IMREAD_UNCHANGED);
+    ASSERT_TRUE(cv::imwrite(f.string(), m.rowRange(cut, m.rows).clone()));
+  }
   nlohmann::json j = tt::read_json(b.cap / "capture.json");
   for (auto& cam : j["cameras"])
     if (cam["name"] == "L") {
@@ -188,6 +189,10 @@ TEST(BadInputCli, ASubjectCutByTheTopBorderIsAWarningNamingTheCamera) {
   ASSERT_EQ(r.status, 0) << r.out;
   const nlohmann::json rep = report_of(r);
   EXPECT_TRUE(any_warning_has(rep, "camera L", "touches the top image border")) << rep["warnings"].dump();
-  std::printf("cut by L's top border: held-out Jaccard %.3f, quality %s\n", rep["heldout_jaccard"]["refined"].get<double>(),
-              rep["quality"].get<std::string>().c_str());
+  // The head is carved away (held-out about 0.65): the gate calls the model poor.
+  EXPECT_EQ(rep["quality"], "poor") << rep["quality_gate"].dump();
+  EXPECT_TRUE(any_warning_has(rep, "quality poor", "worst views: camera")) << rep["warnings"].dump();
+  std::printf("cut by L's top border: held-out Jaccard %.3f, quality %s, camera means %s, worst views %s\n",
+              rep["heldout_jaccard"]["refined"].get<double>(), rep["quality"].get<std::string>().c_str(),
+              rep["quality_gate"]["camera_mean"].dump().c_str(), rep["quality_gate"]["worst_views"].dump().c_str());
 }

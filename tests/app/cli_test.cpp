@@ -82,6 +82,9 @@ TEST(Cli, ReconstructEndToEndOnSmallCapture) {
   EXPECT_TRUE(rep["model"]["manifold"].get<bool>());
   EXPECT_EQ(rep["model"]["components"], 1);
   EXPECT_GT(rep["heldout_jaccard"]["refined"].get<double>(), 0.5);
+  // A sound capture's model explains its own silhouettes: the quality gate lets it through.
+  EXPECT_EQ(rep["quality"], "good") << rep["quality_gate"].dump();
+  EXPECT_TRUE(rep["warnings"].empty()) << rep["warnings"].dump();
   // The final silhouette fit: one entry per cycle, each summed XOR no higher than at its start.
   ASSERT_EQ(rep["silhouette_fit"].size(), static_cast<size_t>(tt::pipeline::ProjectSettings{}.fit_cycles)) << rep["silhouette_fit"].dump();
   for (const auto& c : rep["silhouette_fit"]) {
