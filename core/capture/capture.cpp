@@ -156,13 +156,12 @@ std::optional<cv::Size> png_header_size(std::string_view b) {
 cv::Mat read_checked(const fs::path& p, int flags, const std::string& what, const Camera& cam, int t) {
   const std::string at = " (camera " + cam.name + (t >= 0 ? ", frame " + std::to_string(t) : std::string()) + ")";
   if (!fs::is_regular_file(p)) input_error(p.string() + ": missing " + what + at);
-  if (p.extension() != ".png" && p.extension() != ".PNG") {
+  const std::string bytes = read_file(p);
+  if (!is_png(bytes)) {  // JPEG, or another format under a .png name: OpenCV tells by content
     cv::Mat img = cv::imread(p.string(), flags);
-    if (img.empty()) input_error(p.string() + ": unreadable " + what + at);
+    if (img.empty()) input_error(p.string() + ": unreadable " + what + " (not a PNG, JPEG or other image OpenCV reads)" + at);
     return img;
   }
-  const std::string bytes = read_file(p);
-  if (!is_png(bytes)) input_error(p.string() + ": not a PNG file" + at);
   const auto size = png_header_size(bytes);
   if (!size) input_error(p.string() + ": truncated or malformed PNG header" + at);
   if (size->width != cam.width || size->height != cam.height)
