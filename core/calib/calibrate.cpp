@@ -106,15 +106,13 @@ void write_intrinsics(const fs::path& file, const Intrinsics& cam) {
 
 Intrinsics read_intrinsics(const fs::path& file, const std::string& which) {
   capture::Camera cam;
-  capture::read_intrinsics_file(file, cam, which);
   Intrinsics c;
+  capture::read_intrinsics_file(file, cam, which, &c.rms);
   c.size = cv::Size(cam.width, cam.height);
   c.K = cv::Mat(3, 3, CV_64F);
   for (int r = 0; r < 3; ++r)
     for (int k = 0; k < 3; ++k) c.K.at<double>(r, k) = cam.K(r, k);
   c.dist = cv::Mat(cam.distortion, true).reshape(1, 1);
-  cv::FileStorage in(file.string(), cv::FileStorage::READ);
-  in["avg_reprojection_error"] >> c.rms;
   return c;
 }
 
@@ -162,13 +160,7 @@ StereoResult calibrate_stereo(const std::vector<fs::path>& left, const std::vect
 }
 
 void read_pair_list(const fs::path& file, std::vector<fs::path>& left, std::vector<fs::path>& right) {
-  cv::FileStorage in;
-  try {
-    in.open(file.string(), cv::FileStorage::READ);
-  } catch (const cv::Exception& e) {
-    input_error(file.string() + ": not an OpenCV image list (" + e.msg + ")");
-  }
-  if (!in.isOpened()) input_error(file.string() + ": cannot read");
+  const cv::FileStorage in = capture::open_opencv_file(file, "an OpenCV image list");
   const cv::FileNode list = in["imagelist"];
   if (list.type() != cv::FileNode::SEQ) input_error(file.string() + ": no \"imagelist\" sequence");
   std::vector<std::string> names;

@@ -20,14 +20,19 @@ cv::Mat read_matrix(const cv::FileStorage& in, const std::filesystem::path& file
 }
 }  // namespace
 
-void read_intrinsics_file(const std::filesystem::path& file, Camera& cam, const std::string& which) {
+cv::FileStorage open_opencv_file(const std::filesystem::path& file, const std::string& what) {
   cv::FileStorage in;
   try {
     in.open(file.string(), cv::FileStorage::READ);
   } catch (const cv::Exception& e) {
-    input_error(file.string() + ": not an OpenCV YAML/XML file (" + e.msg + ")");
+    input_error(file.string() + ": not " + what + " (" + e.msg + ")");
   }
   if (!in.isOpened()) input_error(file.string() + ": cannot read");
+  return in;
+}
+
+void read_intrinsics_file(const std::filesystem::path& file, Camera& cam, const std::string& which, double* rms) {
+  const cv::FileStorage in = open_opencv_file(file, "an OpenCV YAML/XML file");
   const bool stereo = which == "1" || which == "2";
   const cv::Mat K = read_matrix(in, file, stereo ? "M" + which : "camera_matrix");
   if (K.rows != 3 || K.cols != 3 || !(K.at<double>(0, 0) > 0) || !(K.at<double>(1, 1) > 0))
@@ -42,6 +47,10 @@ void read_intrinsics_file(const std::filesystem::path& file, Camera& cam, const 
   int w = 0, h = 0;
   in["image_width"] >> w;
   in["image_height"] >> h;
+  if (rms) {
+    *rms = 0;
+    in["avg_reprojection_error"] >> *rms;
+  }
   if (w > 0 && h > 0) {
     cam.width = w;
     cam.height = h;

@@ -7,12 +7,20 @@
 #include <filesystem>
 #include <string>
 
+#include <opencv2/core.hpp>
+
 #include "core/capture/camera.hpp"
 
 namespace tt::capture {
 
+/// An OpenCV FileStorage file opened for reading; InputError naming it (`what` says what it
+/// should have been) when it cannot be read or parsed.
+cv::FileStorage open_opencv_file(const std::filesystem::path& file, const std::string& what);
+
 /// Fills cam.K, cam.distortion, cam.width and cam.height (the size only where the file gives
-/// one) from the file; InputError naming the file and the key that is missing or malformed.
-void read_intrinsics_file(const std::filesystem::path& file, Camera& cam, const std::string& which = "");
+/// one) from the file, and *rms with its avg_reprojection_error (0 when absent); InputError
+/// naming the file and the key that is missing or malformed.
+void read_intrinsics_file(const std::filesystem::path& file, Camera& cam, const std::string& which = "",
+                          double* rms = nullptr);
 
 }  // namespace tt::capture
