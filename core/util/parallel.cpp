@@ -29,4 +29,10 @@ ThreadLimit::ThreadLimit(int n)
 
 ThreadLimit::~ThreadLimit() { delete static_cast<tbb::global_control*>(impl_); }
 
+void with_threads(int n, const std::function<void()>& fn) {
+  const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(n));
+  tbb::task_arena arena(n);
+  arena.execute(fn);
+}
+
 }  // namespace tt

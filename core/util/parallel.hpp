@@ -24,4 +24,8 @@ class ThreadLimit {
   void* impl_;
 };
 
+/// Runs fn with the shared pool at exactly n threads (more than the machine's cores too: the
+/// determinism tests run 8 threads on 2 cores).
+void with_threads(int n, const std::function<void()>& fn);
+
 }  // namespace tt
