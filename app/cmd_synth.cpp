@@ -25,7 +25,7 @@ struct SynthArgs {
 tt::synth::SynthOptions synth_options(const SynthArgs& a) {
   tt::synth::SynthOptions o;
   tt::synth::use_layout(o, tt::synth::parse_layout(a.layout));
-  o.subject = tt::synth::parse_subject(a.subject);
+  o.subject = tt::synth::parse_subject(a.subject, &o.subject_file);
   o.motion = tt::synth::parse_motion(a.motion);
   if (!a.amplitude.empty())
     o.motion.amplitude = tt::synth::parse_amplitude(a.amplitude, tt::synth::default_amplitude(o.motion.kind));
@@ -48,7 +48,7 @@ tt::app::Registrar reg(
     [](CLI::App& sub) -> tt::app::RunFn {
       auto a = std::make_shared<SynthArgs>();
       sub.add_option("--out", a->out, "Output capture folder (new, empty, or a previous synthetic capture)")->required();
-      sub.add_option("--subject", a->subject, "mannequin | makehuman | cesiumman")->capture_default_str();
+      sub.add_option("--subject", a->subject, "mannequin | makehuman | cesiumman | gltf:FILE (any skinned glTF body)")->capture_default_str();
       sub.add_option("--motion", a->motion, "still | wobble | plaid | amc:FILE")->capture_default_str();
       sub.add_option("--amplitude", a->amplitude,
                      "Peak motion per joint group in degrees, any of back=,neck=,clavicle=,shoulder=,elbow= "

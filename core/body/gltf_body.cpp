@@ -233,7 +233,11 @@ RiggedBody load_gltf_body(const std::filesystem::path& path) {
   std::vector<Eigen::Vector3d> heads(nj), tails(nj);
   for (int i = 0; i < nj; ++i) {
     const int node = skin.joints[order[i]];
-    names.push_back(model.nodes[node].name.empty() ? "joint" + std::to_string(order[i]) : model.nodes[node].name);
+    // glTF does not require unique node names; bones are known by name, so a repeated or missing
+    // name gets the joint's index.
+    std::string name = model.nodes[node].name;
+    if (name.empty() || std::find(names.begin(), names.end(), name) != names.end()) name += "joint" + std::to_string(order[i]);
+    names.push_back(name);
     int p = parent[node];
     while (p >= 0 && joint_of_node[p] < 0) p = parent[p];
     parents.push_back(p < 0 ? -1 : bone_of_joint[joint_of_node[p]]);

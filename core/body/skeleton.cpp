@@ -1,5 +1,6 @@
 #include "core/body/skeleton.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Geometry>
@@ -71,11 +72,23 @@ std::vector<std::string> Skeleton::dof_names() const {
 void Skeleton::validate(const std::string& where) const {
   if (bones.empty()) input_error(where + ": skeleton has no bones");
   if (bones[0].parent != -1) input_error(where + ": bone 0 (" + bones[0].name + ") must be the root");
-  for (int i = 1; i < bone_count(); ++i) {
-    if (bones[i].parent < 0 || bones[i].parent >= i)
-      input_error(where + ": bone " + bones[i].name + ": parent must come before it");
-    for (const auto& d : bones[i].dofs)
-      if (d.lo > d.hi) input_error(where + ": bone " + bones[i].name + ": limit lo > hi for " + d.name());
+  for (int i = 0; i < bone_count(); ++i) {
+    const Bone& b = bones[static_cast<size_t>(i)];
+    if (i > 0 && (b.parent < 0 || b.parent >= i)) input_error(where + ": bone " + b.name + ": parent must come before it");
+    if (bone_index(b.name) != i) input_error(where + ": two bones are named " + b.name);
+    for (size_t k = 0; k < b.dofs.size(); ++k) {
+      const Dof& d = b.dofs[k];
+      if (d.lo > d.hi) input_error(where + ": bone " + b.name + ": limit lo > hi for " + d.name());
+      if (std::isnan(d.lo) || std::isnan(d.hi)) input_error(where + ": bone " + b.name + ": limit of " + d.name() + " is not a number");
+      for (size_t e = 0; e < k; ++e)
+        if (b.dofs[e].type == d.type && b.dofs[e].axis == d.axis) input_error(where + ": bone " + b.name + ": freedom " + d.name() + " given twice");
+    }
+    if (!b.rest_offset.allFinite() || !b.tip.allFinite()) input_error(where + ": bone " + b.name + ": a rest offset or tip value is not finite");
+    // A rest offset is a rigid transform: forward kinematics (Eq. 1) and its inverse assume it.
+    const Eigen::Matrix3d R = b.rest_offset.topLeftCorner<3, 3>();
+    if ((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-4 || R.determinant() < 0 ||
+        (b.rest_offset.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9)
+      input_error(where + ": bone " + b.name + ": rest_offset is not a rotation and translation");
   }
 }
 
@@ -127,7 +140,9 @@ nlohmann::json mat_json(const Eigen::Matrix4d& m) {
   for (int r = 0; r < 4; ++r) a.push_back({m(r, 0), m(r, 1), m(r, 2), m(r, 3)});
   return a;
 }
-double limit_json(const nlohmann::json& j, double inf) {
+/// A freedom's limit: a number, or null for none (inf).
+double limit_json(const nlohmann::json& j, double inf, const std::string& what) {
+  if (!j.is_null() && !j.is_number()) input_error(what + " is not a number or null (" + j.dump() + ")");
   return j.is_null() ? inf : j.get<double>();
 }
 }  // namespace
@@ -158,7 +173,13 @@ Skeleton skeleton_from_json(const nlohmann::json& j, const std::string& where) {
       const auto& pj = bj.at("parent");
       if (!pj.is_null()) {
         b.parent = s.bone_index(pj.get<std::string>());
-        if (b.parent < 0) input_error(where + ": bone " + b.name + ": unknown parent " + pj.get<std::string>());
+        if (b.parent < 0) {
+          const std::string pn = pj.get<std::string>();
+          const auto& all = j.at("bones");
+          const bool later = std::any_of(all.begin(), all.end(), [&](const nlohmann::json& o) { return o.value("name", "") == pn; });
+          input_error(where + ": bone " + b.name + ": " +
+                      (later ? "parent " + pn + " is listed after it (parents come first; a cycle of parents?)" : "unknown parent " + pn));
+        }
       }
       const auto& m = bj.at("rest_offset");
       for (int r = 0; r < 4; ++r)
@@ -172,8 +193,9 @@ Skeleton skeleton_from_json(const nlohmann::json& j, const std::string& where) {
         Dof d;
         d.type = n[0] == 'r' ? DofType::kRotation : DofType::kTranslation;
         d.axis = n[1] - 'x';
-        d.lo = limit_json(dj.value("lo", nlohmann::json(nullptr)), -std::numeric_limits<double>::infinity());
-        d.hi = limit_json(dj.value("hi", nlohmann::json(nullptr)), std::numeric_limits<double>::infinity());
+        const std::string what = where + ": bone " + b.name + ": limit of " + n;
+        d.lo = limit_json(dj.value("lo", nlohmann::json(nullptr)), -std::numeric_limits<double>::infinity(), what + " lo");
+        d.hi = limit_json(dj.value("hi", nlohmann::json(nullptr)), std::numeric_limits<double>::infinity(), what + " hi");
         b.dofs.push_back(d);
       }
       s.bones.push_back(b);
@@ -198,6 +220,7 @@ Eigen::VectorXd pose_from_json(const Skeleton& s, const nlohmann::json& j, const
   for (size_t i = 0; i < names.size(); ++i) {
     auto it = j.find(names[i]);
     if (it == j.end()) input_error(where + ": pose lacks freedom " + names[i]);
+    if (!it->is_number()) input_error(where + ": pose value of " + names[i] + " is not a number (" + it->dump() + ")");
     t[static_cast<Eigen::Index>(i)] = it->get<double>();
   }
   return t;

@@ -13,7 +13,7 @@ namespace tt::synth {
 
 namespace fs = std::filesystem;
 
-enum class SubjectKind { kMannequin, kMakeHuman, kCesiumMan };
+enum class SubjectKind { kMannequin, kMakeHuman, kCesiumMan, kGltf };
 
 /// A skinned subject and the pose it stands in at the start (its A-pose).
 struct Subject {
@@ -23,8 +23,9 @@ struct Subject {
   cv::Mat texture;             // optional BGR texture for model.rest.uvs (else vertex colours)
 };
 
-/// "mannequin" | "makehuman" | "cesiumman" -> kind; InputError naming the accepted values.
-SubjectKind parse_subject(const std::string& s);
+/// "mannequin" | "makehuman" | "cesiumman" | "gltf:FILE" (any skinned glTF body, its file into
+/// *file) -> kind; InputError naming the accepted values.
+SubjectKind parse_subject(const std::string& s, fs::path* file = nullptr);
 std::string subject_name(SubjectKind k);
 
 /// The one place that finds the shared data folder: $TT_SHARED_DATA when set and not empty,
@@ -35,7 +36,7 @@ fs::path shared_data_dir(const fs::path& fallback = {});
 const Subject& mannequin();
 
 /// Loads a subject; makehuman and cesiumman need `shared_data` (InputError naming the missing
-/// file and the TT_SHARED_DATA setting when absent).
-Subject load_subject(SubjectKind kind, const fs::path& shared_data);
+/// file and the TT_SHARED_DATA setting when absent), kGltf its `file`.
+Subject load_subject(SubjectKind kind, const fs::path& shared_data, const fs::path& file = {});
 
 }  // namespace tt::synth

@@ -11,11 +11,15 @@
 
 namespace tt::synth {
 
-SubjectKind parse_subject(const std::string& s) {
+SubjectKind parse_subject(const std::string& s, fs::path* file) {
   if (s == "mannequin") return SubjectKind::kMannequin;
   if (s == "makehuman") return SubjectKind::kMakeHuman;
   if (s == "cesiumman") return SubjectKind::kCesiumMan;
-  input_error("--subject: unknown subject '" + s + "' (expected mannequin, makehuman or cesiumman)");
+  if (s.rfind("gltf:", 0) == 0 && s.size() > 5) {
+    if (file) *file = s.substr(5);
+    return SubjectKind::kGltf;
+  }
+  input_error("--subject: unknown subject '" + s + "' (expected mannequin, makehuman, cesiumman or gltf:FILE)");
 }
 
 std::string subject_name(SubjectKind k) {
@@ -23,6 +27,7 @@ std::string subject_name(SubjectKind k) {
     case SubjectKind::kMannequin: return "mannequin";
     case SubjectKind::kMakeHuman: return "makehuman";
     case SubjectKind::kCesiumMan: return "cesiumman";
+    case SubjectKind::kGltf: return "gltf";
   }
   return "?";
 }
@@ -57,7 +62,11 @@ Subject from_rigged(const std::string& name, body::RiggedBody rb) {
 
 }  // namespace
 
-Subject load_subject(SubjectKind kind, const fs::path& shared_data) {
+Subject load_subject(SubjectKind kind, const fs::path& shared_data, const fs::path& file) {
+  if (kind == SubjectKind::kGltf) {
+    if (!fs::exists(file)) input_error("--subject gltf:" + file.string() + ": no such file");
+    return from_rigged(file.stem().string(), body::load_gltf_body(file));
+  }
   const fs::path shared = shared_data_dir(shared_data);
   switch (kind) {
     case SubjectKind::kMannequin: return mannequin();
@@ -72,6 +81,7 @@ Subject load_subject(SubjectKind kind, const fs::path& shared_data) {
       require_file(glb, "cesiumman", shared);
       return from_rigged("cesiumman", body::load_gltf_body(glb));
     }
+    case SubjectKind::kGltf: break;
   }
   input_error("unknown subject");
 }
@@ -79,7 +89,7 @@ Subject load_subject(SubjectKind kind, const fs::path& shared_data) {
 SynthResult generate(const SynthOptions& o, const fs::path& out, const JobContext& ctx) {
   ctx.report(0.0, "synth", "subject " + subject_name(o.subject));
   if (o.subject == SubjectKind::kMannequin) return generate(o, mannequin(), out, ctx);
-  return generate(o, load_subject(o.subject, o.shared_data), out, ctx);
+  return generate(o, load_subject(o.subject, o.shared_data, o.subject_file), out, ctx);
 }
 
 }  // namespace tt::synth

@@ -68,6 +68,7 @@ struct SynthOptions {
   std::optional<double> table_noise_deg;
   RenderKind render = RenderKind::kIdeal;
   fs::path shared_data;       // for makehuman / cesiumman (see shared_data_dir)
+  fs::path subject_file;      // for SubjectKind::kGltf: a skinned glTF body
   int colour_samples = 4;     // multisampling of the ideal colour images (ideal masks are never antialiased)
 };
 
