@@ -3,6 +3,7 @@
 #include <csignal>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -128,6 +129,11 @@ int main(int argc, char** argv) {
   } catch (const tt::InputError& e) {
     end_progress();
     std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A folder that cannot be made or written (a bad path, a read-only or full disk).
+    end_progress();
+    std::fprintf(stderr, "error: %s: %s\n", e.path1().string().c_str(), e.code().message().c_str());
     return 2;
   } catch (const std::exception& e) {
     end_progress();

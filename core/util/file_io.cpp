@@ -1,7 +1,9 @@
 #include "core/util/file_io.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <regex>
 #include <random>
@@ -53,11 +55,14 @@ void write_atomic_with(const fs::path& path, const std::function<void(const fs::
 
 void write_file_atomic(const fs::path& path, std::string_view bytes) {
   write_atomic_with(path, [&](const fs::path& tmp) {
+    // A folder that cannot be written or a full disk is the environment's fault, not the
+    // program's: an InputError naming the file and the system's reason.
+    errno = 0;
     std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+    if (!out) input_error(path.string() + ": cannot write (" + std::strerror(errno ? errno : EACCES) + ")");
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     out.close();
-    if (!out) throw std::runtime_error("failed writing " + tmp.string());
+    if (!out) input_error(path.string() + ": writing failed (" + std::strerror(errno ? errno : EIO) + "; is the disk full?)");
   });
 }
 

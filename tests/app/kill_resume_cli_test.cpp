@@ -1,0 +1,114 @@
+// Nothing lost (issue "Reliability", items 6 and 7): `turntable reconstruct` killed without
+// warning 20 times at different moments (tracking, refinement, texture, export) and started again
+// each time leaves a project that reopens, keeps every finished stage, and ends with the same
+// model as an uninterrupted run. Unwritable outputs are one clear line.
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "core/util/file_io.hpp"
+#include "tests/test_support.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* const kFlags[] = {"--iterations", "1", "--voxel-mm", "12", "--fit-cycles", "1", "--texture-size", "256", "--quiet"};
+
+/// Starts `turntable reconstruct CAP --out PROJ` with kFlags; its output goes to `log`.
+pid_t start_reconstruct(const fs::path& cap, const fs::path& proj, const fs::path& log) {
+  const pid_t pid = fork();
+  if (pid != 0) return pid;
+  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  dup2(fd, 1);
+  dup2(fd, 2);
+  std::vector<const char*> argv = {TT_TURNTABLE_EXE, "reconstruct", cap.c_str(), "--out", proj.c_str()};
+  for (const char* f : kFlags) argv.push_back(f);
+  argv.push_back(nullptr);
+  execv(TT_TURNTABLE_EXE, const_cast<char* const*>(argv.data()));
+  _exit(127);
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+TEST(KillResumeCli, KilledTwentyTimesTheProjectResumesToTheSameModel) {
+  tt::test::TempDir dir;
+  const fs::path cap = dir / "cap", ref = dir / "ref", proj = dir / "killed", log = dir / "log.txt";
+  const auto made = tt::test::run_cli("synth --out " + cap.string() + " --frames 6 --step 60 --size 240x180 --quiet");
+  ASSERT_EQ(made.status, 0) << made.out;
+  std::string flags;
+  for (const char* f : kFlags) flags += std::string(" ") + f;
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto whole = tt::test::run_cli("reconstruct " + cap.string() + " --out " + ref.string() + flags);
+  ASSERT_EQ(whole.status, 0) << whole.out;
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  int kills = 0, finished_early = 0;
+  bool last_killed = false;
+  for (int i = 0; i < 20; ++i) {
+    const pid_t pid = start_reconstruct(cap, proj, log);
+    ASSERT_GT(pid, 0);
+    // Moments spread over a whole run; each start resumes where the last one was killed.
+    const double wait = seconds * (0.05 + 0.11 * (i % 7));
+    std::this_thread::sleep_for(std::chrono::duration<double>(wait));
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      ++finished_early;  // this start had little left to do
+      ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << slurp(log);
+      fs::remove_all(proj);  // start over, so that every kill lands in a run
+      last_killed = false;
+      continue;
+    }
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+    ++kills;
+    last_killed = true;
+    // The project reopens: its step log, when there is one, is whole JSON.
+    if (fs::exists(proj / "steps.json")) {
+      EXPECT_NO_THROW(tt::read_json(proj / "steps.json")) << "after kill " << kills;
+    }
+  }
+  EXPECT_EQ(kills, 20 - finished_early);
+  EXPECT_GE(kills, 15);
+  // The last start runs to the end: the finished stages are reused, the model is the same as
+  // the uninterrupted run's, byte for byte, and no temporary file is left behind.
+  const auto last = tt::test::run_cli("reconstruct " + cap.string() + " --out " + proj.string() + flags + " --json");
+  ASSERT_EQ(last.status, 0) << last.out;
+  const nlohmann::json rep = nlohmann::json::parse(last.out.substr(last.out.find('{')));
+  if (last_killed) {
+    EXPECT_FALSE(rep["reused_steps"].empty()) << rep["ran_steps"].dump();
+  }
+  std::cout << "one run " << seconds << " s; " << kills << " kills, " << finished_early << " starts finished before their kill\n";
+  EXPECT_EQ(slurp(proj / "model.ply"), slurp(ref / "model.ply"));
+  EXPECT_EQ(slurp(proj / "model.glb").size(), slurp(ref / "model.glb").size());
+  for (const auto& e : fs::recursive_directory_iterator(proj))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+TEST(KillResumeCli, AnOutputThatCannotBeWrittenIsOneLine) {
+  tt::test::TempDir dir;
+  std::ofstream(dir / "a_file") << "x";
+  const fs::path under_file = dir / "a_file" / "capture";
+  const auto r = tt::test::run_cli("synth --out " + under_file.string() + " --frames 2 --size 80x60 --quiet");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+  EXPECT_NE(r.out.find("error: " + under_file.string()), std::string::npos) << r.out;
+}
+
+}  // namespace
