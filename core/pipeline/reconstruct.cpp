@@ -69,6 +69,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
     for (const auto& n : names) list += " " + n;
     input_error("no stage named \"" + options.until + "\" (the stages:" + list + ")");
   }
+  remove_stale_temporaries(project.root);  // what a killed run was writing
   RunState r(project, options, ctx, on_snapshot);
   r.report["capture"] = project.capture.string();
   r.report["settings"] = settings_to_json(r.S);

@@ -8,6 +8,7 @@
 #include <regex>
 #include <random>
 #include <sstream>
+#include <vector>
 
 #include "core/util/error.hpp"
 
@@ -64,6 +65,21 @@ void write_file_atomic(const fs::path& path, std::string_view bytes) {
     out.close();
     if (!out) input_error(path.string() + ": writing failed (" + std::strerror(errno ? errno : EIO) + "; is the disk full?)");
   });
+}
+
+int remove_stale_temporaries(const fs::path& dir) {
+  static const std::regex tmp_file(R"(.+\.tmp[0-9]+)"), export_dir(R"(\.tt_export_[0-9]+)");
+  std::vector<fs::path> stale;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if ((it->is_regular_file() && std::regex_match(name, tmp_file)) || (it->is_directory() && std::regex_match(name, export_dir))) {
+      stale.push_back(it->path());
+      if (it->is_directory()) it.disable_recursion_pending();
+    }
+  }
+  for (const auto& p : stale) fs::remove_all(p, ec);
+  return static_cast<int>(stale.size());
 }
 
 std::string read_file(const fs::path& path) {

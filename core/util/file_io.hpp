@@ -17,6 +17,11 @@ void write_file_atomic(const fs::path& path, std::string_view bytes);
 /// Calls writer(tmp_path) to produce the file, then renames tmp_path to path.
 void write_atomic_with(const fs::path& path, const std::function<void(const fs::path&)>& writer);
 
+/// Removes what writers killed mid-write left under dir: write_atomic_with's `NAME.tmpDIGITS`
+/// files and `.tt_export_DIGITS` folders. Only for a folder one process writes at a time.
+/// Returns how many were removed.
+int remove_stale_temporaries(const fs::path& dir);
+
 /// Reads a whole file; throws InputError naming the file when it cannot be read.
 std::string read_file(const fs::path& path);
 
