@@ -812,13 +812,22 @@ Eigen::VectorXd ik_move_joint(const Skeleton& s, const Eigen::VectorXd& theta, i
   // Free: the rotations of the bone's ancestors (and its own when moving its tip); the root's
   // translation only when the root itself is moved.
   std::vector<int> free;
-  std::vector<char> chain(s.bone_count(), 0);
-  for (int b = o.move_tip ? bone : s.bones[bone].parent; b >= 0; b = s.bones[b].parent) chain[b] = 1;
+  std::vector<double> stay;  // per free freedom
+  std::vector<double> chain(s.bone_count(), 0.0);  // stiffness of each bone that may turn, 0: fixed
+  if (o.chain.empty()) {
+    for (int b = o.move_tip ? bone : s.bones[bone].parent; b >= 0; b = s.bones[b].parent) chain[b] = 1;
+  } else {
+    for (size_t i = 0; i < o.chain.size(); ++i)
+      if (o.chain[i] >= 0 && o.chain[i] < s.bone_count()) chain[o.chain[i]] = i < o.chain_stiffness.size() ? o.chain_stiffness[i] : 1.0;
+  }
   for (int b = 0; b < s.bone_count(); ++b) {
     for (size_t k = 0; k < s.bones[b].dofs.size(); ++k) {
       const Dof& d = s.bones[b].dofs[k];
-      const bool ok = (chain[b] && d.type == DofType::kRotation) || (b == 0 && bone == 0 && d.type == DofType::kTranslation);
-      if (ok) free.push_back(s.dof_offset(b) + static_cast<int>(k));
+      const bool ok = (chain[b] > 0 && d.type == DofType::kRotation) || (b == 0 && bone == 0 && d.type == DofType::kTranslation);
+      if (ok) {
+        free.push_back(s.dof_offset(b) + static_cast<int>(k));
+        stay.push_back(o.stay_weight * (chain[b] > 0 ? chain[b] : 1.0));
+      }
     }
   }
   if (free.empty()) return theta;
@@ -844,13 +853,13 @@ Eigen::VectorXd ik_move_joint(const Skeleton& s, const Eigen::VectorXd& theta, i
     Eigen::VectorXd r(3 + 3 * pins.size() + free.size());
     r.head<3>() = target_point(s, M, goal) - target;
     for (size_t i = 0; i < pins.size(); ++i) r.segment<3>(3 + 3 * i) = std::sqrt(pins[i].weight) * (target_point(s, M, pins[i]) - pins[i].position);
-    r.tail(free.size()) = o.stay_weight * (xv - x0);
+    for (size_t i = 0; i < free.size(); ++i) r[static_cast<Eigen::Index>(3 + 3 * pins.size() + i)] = stay[i] * (xv[i] - x0[i]);
     return r;
   };
   levenberg_marquardt(residual, x, lo, hi, step, o.max_iterations, nullptr);
   Eigen::VectorXd out = theta;
-  for (size_t i = 0; i < free.size(); ++i) out[free[i]] = x[i];
-  return s.clamp(out);
+  for (size_t i = 0; i < free.size(); ++i) out[free[i]] = std::clamp(x[i], lo[i], hi[i]);
+  return out;
 }
 
 }  // namespace tt::body

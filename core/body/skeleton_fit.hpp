@@ -91,10 +91,15 @@ struct IkOptions {
   int max_iterations = 40;
   double stay_weight = 0.0005;    // metres per degree: prefer small changes of the angles
   std::vector<int> pinned;        // bones whose joints must stay where they are (e.g. the feet)
+  /// When not empty: only these bones' rotations turn (e.g. joint_handles.hpp's ik_chain), each
+  /// kept near its start by stay_weight times its stiffness (1 where chain_stiffness is short).
+  std::vector<int> chain;
+  std::vector<double> chain_stiffness;
 };
 
 /// Moves one joint (or tip) of a posed skeleton towards target by changing the angles of its
-/// ancestors (and the root's translation when it is the root), within limits; returns the new θ.
+/// ancestors (or of `chain`; and the root's translation when it is the root), within limits;
+/// returns the new θ, in which no other freedom changed.
 Eigen::VectorXd ik_move_joint(const Skeleton& s, const Eigen::VectorXd& theta, int bone,
                               const Eigen::Vector3d& target, const IkOptions& options = {});
 
