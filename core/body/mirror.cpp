@@ -70,30 +70,12 @@ SagittalPlane sagittal_plane(const Skeleton& s, const Eigen::VectorXd& theta) {
   const auto M = forward_kinematics(s, theta);
   SagittalPlane p;
   p.point = M[0].topRightCorner<3, 1>();
-  Eigen::Vector3d n = rot(M[0]) * lateral_in_root(s);
-  // The line from the pelvis to the highest attachment of a pair (where the arms meet the spine).
-  const auto pairs = side_pairs(s, true);
-  std::vector<int> paired(s.bones.size(), 0);
-  for (auto [l, r] : pairs) paired[static_cast<size_t>(l)] = paired[static_cast<size_t>(r)] = 1;
-  double best = 0.05;
-  Eigen::Vector3d up = Eigen::Vector3d::Zero();
-  for (auto [l, r] : pairs) {
-    const int parent = s.bones[static_cast<size_t>(l)].parent;
-    if (parent >= 0 && paired[static_cast<size_t>(parent)]) continue;
-    const Eigen::Vector3d mid =
-        0.5 * (M[static_cast<size_t>(l)].topRightCorner<3, 1>() + M[static_cast<size_t>(r)].topRightCorner<3, 1>()) - p.point;
-    if (mid.norm() > best) {
-      best = mid.norm();
-      up = mid.normalized();
-    }
-  }
-  if (up.squaredNorm() > 0 && std::abs(n.dot(up)) < 0.5) n -= n.dot(up) * up;
-  p.normal = n.normalized();
+  p.normal = (rot(M[0]) * lateral_in_root(s)).normalized();
   return p;
 }
 
 MirrorResult mirror_side(const Skeleton& s, const Eigen::VectorXd& theta, bool left_to_right) {
-  MirrorResult out{s, theta, sagittal_plane(s, theta), {}, {}};
+  MirrorResult out{s, theta, sagittal_plane(s, theta), {}, {}, {}};
   const auto pairs = side_pairs(s, left_to_right);
   if (pairs.empty()) return out;
   const Eigen::Matrix4d S = out.plane.reflection();
@@ -157,11 +139,25 @@ MirrorResult mirror_side(const Skeleton& s, const Eigen::VectorXd& theta, bool l
       dst.rest_offset = T;
     }
     dst.tip = flip[static_cast<size_t>(b)].transpose() * src.tip;
-    // Angles within the destination's own limits.
+    // Partners that started at one point (the clavicles) are now apart by twice that point's
+    // distance from the plane.
+    if (p == src.parent && p >= 0 && (s.bones[static_cast<size_t>(b)].rest_offset.topRightCorner<3, 1>() - src.rest_offset.topRightCorner<3, 1>()).norm() < 1e-9) {
+      const Eigen::Vector3d at = M[static_cast<size_t>(a)].topRightCorner<3, 1>();
+      const double gap_mm = 1000 * (out.plane.reflect(at) - at).norm();
+      if (gap_mm > 1.0) {
+        char m[200];
+        std::snprintf(m, sizeof m, "%s now starts %.0f mm from %s (their common joint is %.0f mm off the sagittal plane)", dst.name.c_str(), gap_mm,
+                      src.name.c_str(), gap_mm / 2);
+        out.notes.push_back(m);
+      }
+    }
+    // Angles within the destination's own limits (give or take the 0.01° by which the zero pose
+    // is off the elbows' and knees' limits, default_skeleton.hpp).
     for (size_t k = 0; k < dst.dofs.size(); ++k) {
       double& x = out.theta[s.dof_offset(b) + static_cast<int>(k)];
       const double c = std::clamp(x, dst.dofs[k].lo, dst.dofs[k].hi);
-      if (std::abs(c - x) > 0.05) out.clamped.push_back(dst.name + "." + dst.dofs[k].name() + " " + fmt_angle(x) + " -> " + fmt_angle(c));
+      if (std::abs(c - x) <= 0.05) continue;
+      out.clamped.push_back(dst.name + "." + dst.dofs[k].name() + " " + fmt_angle(x) + " -> " + fmt_angle(c));
       x = c;
     }
   }

@@ -4,17 +4,19 @@
 // and tip of its partner reflected in the body's own sagittal plane, so the joint positions are
 // mirrored exactly, and the bones between the sides (pelvis, spine, neck, head) stay as they are.
 //
-// The sagittal plane goes through the pelvis (the root's origin) and the point where the arms
-// meet the spine (the clavicles' common origin, the neck in the default skeleton); its normal is
-// the pelvis's left-right axis made perpendicular to that line. It turns and leans with the body.
+// The sagittal plane goes through the pelvis (the root's origin) with the pelvis's left-right axis
+// as its normal (the root frame's x for the default skeleton); it turns and leans with the pelvis,
+// and a foot on the floor is mirrored onto the floor.
 //
 // Each pair's bone frames differ by a flip of one local axis (the default skeleton's, from CMU:
 // local x, so rx stays and ry, rz change sign); mirror_side finds that flip from the rest frames,
 // maps each freedom of the source onto the destination's, and takes the source's lengths. A
 // destination bone hanging from a middle bone (clavicle, femur) gets the offset that places it at
-// its partner's mirror image (it absorbs a spine that is off the plane). An angle beyond the
-// destination's own limits (CMU's humerus rx limits are not each other's mirror image) is clamped
-// and reported: then that limb is not exactly mirrored.
+// its partner's mirror image: where the middle is off the plane (the default skeleton's spine is
+// 7 mm left of the pelvis at the neck, and a spine bent sideways more so) the mirrored clavicle
+// no longer starts where its partner does, which a note says. An angle beyond the destination's
+// own limits (CMU's humerus rx limits are not each other's mirror image) is clamped and reported:
+// then that limb is not exactly mirrored.
 #include <string>
 #include <utility>
 #include <vector>
@@ -37,8 +39,7 @@ struct SagittalPlane {
 /// other way, in the destination's bone order.
 std::vector<std::pair<int, int>> side_pairs(const Skeleton& s, bool left_to_right);
 
-/// The body's sagittal plane at pose θ (see above). Without pairs: through the root, normal the
-/// root's x axis.
+/// The body's sagittal plane at pose θ (see above). Without pairs: the root's normal is its x axis.
 SagittalPlane sagittal_plane(const Skeleton& s, const Eigen::VectorXd& theta);
 
 struct MirrorResult {
@@ -47,6 +48,7 @@ struct MirrorResult {
   SagittalPlane plane;
   std::vector<std::string> clamped;  // "humerus_r.rx 75.0 -> 60.0", one per angle cut by a limit
   std::vector<std::string> skipped;  // pairs whose freedoms do not correspond (left as they were)
+  std::vector<std::string> notes;    // a pair that shared an origin and no longer does (the gap)
 };
 
 /// Makes the destination side the mirror image of the source side.

@@ -67,22 +67,20 @@ void expect_mirrored(const Skeleton& s0, const Eigen::VectorXd& th0, const Mirro
 
 }  // namespace
 
-TEST(Mirror, SagittalPlaneHoldsPelvisAndNeckAndTurnsWithTheBody) {
+TEST(Mirror, SagittalPlaneGoesThroughThePelvisAndTurnsWithIt) {
   const Skeleton s = default_skeleton();
   const Eigen::VectorXd th = odd_pose(s);
   const SagittalPlane p = sagittal_plane(s, th);
   const auto M = forward_kinematics(s, th);
   const auto hs = joint_handles(s);
   const Eigen::Vector3d pelvis = handle_position(s, M, hs[static_cast<size_t>(find_handle(s, hs, "pelvis"))]);
-  const Eigen::Vector3d neck = handle_position(s, M, hs[static_cast<size_t>(find_handle(s, hs, "neck"))]);
   EXPECT_LT((p.reflect(pelvis) - pelvis).norm(), 1e-12);
-  EXPECT_LT((p.reflect(neck) - neck).norm(), 1e-12);
-  // Its normal is the pelvis's left (+x of the root frame, turned 37° about z), give or take the lean.
+  // Its normal is the pelvis's left: +x of the root frame, turned 37° about z and leaning.
   const Eigen::Vector3d root_x = M[0].topLeftCorner<3, 3>().col(0);
-  EXPECT_GT(p.normal.dot(root_x), std::cos(15 * M_PI / 180));
-  EXPECT_NEAR(p.normal.norm(), 1.0, 1e-12);
+  EXPECT_LT((p.normal - root_x).norm(), 1e-12);
   const Eigen::Matrix3d R = p.reflection().topLeftCorner<3, 3>();
   EXPECT_NEAR(R.determinant(), -1.0, 1e-12);
+  EXPECT_LT((p.reflection() * Eigen::Vector4d(0.3, -0.2, 1.1, 1) - p.reflect({0.3, -0.2, 1.1}).homogeneous()).norm(), 1e-12);
 }
 
 TEST(Mirror, LeftOntoRightIsExactAndLeavesTheMiddleAlone) {
@@ -92,6 +90,9 @@ TEST(Mirror, LeftOntoRightIsExactAndLeavesTheMiddleAlone) {
   EXPECT_TRUE(r.skipped.empty());
   EXPECT_TRUE(r.clamped.empty()) << r.clamped.front();
   expect_mirrored(s, th, r, true, 1e-9);
+  // The spine bent sideways puts the clavicles' common joint off the plane: said so.
+  ASSERT_EQ(r.notes.size(), 1u);
+  EXPECT_EQ(r.notes[0].rfind("clavicle_r now starts", 0), 0u) << r.notes[0];
   // The angles map as the pair's frames do (local x flipped): rx stays, ry and rz change sign.
   EXPECT_NEAR(r.theta[dof_index(s, "humerus_r", "rz")], 35, 1e-9);
   EXPECT_NEAR(r.theta[dof_index(s, "humerus_r", "rx")], 25, 1e-9);
@@ -116,9 +117,14 @@ TEST(Mirror, RightOntoLeftAfterAnEditAndAnglesBeyondTheOtherSidesLimits) {
   ASSERT_EQ(r.clamped.size(), 1u);
   EXPECT_EQ(r.clamped[0], "humerus_l.rx -80.0 -> -60.0");
   set(s, th, "humerus_r", "rx", -40);
+  // The pelvis upright: the mirrored foot is on the floor as the other one is.
+  set(s, th, "root", "ry", 0);
+  set(s, th, "root", "rx", 0);
   const MirrorResult ok = mirror_side(s, th, false);
   EXPECT_TRUE(ok.clamped.empty());
   expect_mirrored(s, th, ok, false, 1e-9);
+  const auto T = tip_positions(ok.skeleton, forward_kinematics(ok.skeleton, ok.theta));
+  EXPECT_NEAR(T[static_cast<size_t>(s.bone_index("foot_l"))].z(), T[static_cast<size_t>(s.bone_index("foot_r"))].z(), 1e-12);
   const auto& sk = ok.skeleton;
   EXPECT_NEAR(sk.bones[static_cast<size_t>(sk.bone_index("radius_l"))].tip.norm(),
               sk.bones[static_cast<size_t>(sk.bone_index("radius_r"))].tip.norm(), 1e-12);
