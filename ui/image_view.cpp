@@ -3,12 +3,14 @@
 // that the operator picks and drags in the camera's image plane.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <glad/gl.h>
 #include <imgui.h>
 #include <opencv2/core.hpp>
 
 #include "core/pipeline/evaluate.hpp"
+#include "core/silhouette/medial_axis.hpp"
 #include "ui/studio.hpp"
 
 namespace tt::ui {
@@ -152,7 +154,8 @@ void Studio::draw_image_view(ImageViewState& v, float w, float h) {
   std::snprintf(label, sizeof label, "%s  frame %d", cam.name.c_str(), frame_);
   dl->AddText(ImVec2(p0.x + 6, p0.y + 4), IM_COL32(230, 230, 230, 255), label);
 
-  joint_interaction(cam.name, cam, cap_->camera_from_table(v.camera, frame_), to_screen, to_pixel, hovered);
+  joint_interaction(cam.name, cam, cap_->camera_from_table(v.camera, frame_), to_screen, to_pixel, hovered,
+                    mask && !mask->pixels.empty() ? &mask->pixels : nullptr);
 
   // Zoom about the mouse, pan with the right or middle button, double-click to fit.
   const ImGuiIO& io = ImGui::GetIO();
@@ -176,7 +179,8 @@ void Studio::draw_image_view(ImageViewState& v, float w, float h) {
 void Studio::joint_interaction(const std::string& view, const capture::Camera& cam,
                                const Eigen::Matrix4d& camera_from_table,
                                const std::function<Eigen::Vector2d(const Eigen::Vector2d&)>& to_screen,
-                               const std::function<Eigen::Vector2d(const Eigen::Vector2d&)>& to_pixel, bool hovered) {
+                               const std::function<Eigen::Vector2d(const Eigen::Vector2d&)>& to_pixel, bool hovered,
+                               const cv::Mat* mask) {
   ImDrawList* dl = ImGui::GetWindowDrawList();
   const capture::Projector proj(cam, camera_from_table);
   const auto project = [&](const Eigen::Vector3d& X, Eigen::Vector2d& s) {
@@ -217,52 +221,112 @@ void Studio::joint_interaction(const std::string& view, const capture::Camera& c
     if (parent >= 0 && (J[b] - T[static_cast<size_t>(parent)]).norm() > 1e-4)
       segment(T[static_cast<size_t>(parent)], J[b], IM_COL32(250, 200, 60, 120), 1.f);
   }
-  sj.pos.resize(J.size());
-  sj.visible.resize(J.size());
+  // One handle per joint (wrists, toes and the head top included), named as joints.
+  const auto& H = editor_.handles();
+  const auto P = editor_.handle_positions();
+  sj.pos.resize(H.size());
+  sj.visible.resize(H.size());
   const ImGuiIO& io = ImGui::GetIO();
   const Eigen::Vector2d mouse(io.MousePos.x, io.MousePos.y);
-  int hover_joint = -1;
+  int hover = -1;
   double best = 9.0;
-  for (size_t b = 0; b < J.size(); ++b) {
+  for (size_t h = 0; h < H.size(); ++h) {
     Eigen::Vector2d s = Eigen::Vector2d::Zero();
-    sj.visible[b] = project(J[b], s);
-    sj.pos[b] = s;
-    if (sj.visible[b] && (s - mouse).norm() < best) {
+    sj.visible[h] = project(P[h], s);
+    sj.pos[h] = s;
+    if (hovered && sj.visible[h] && (s - mouse).norm() < best) {
       best = (s - mouse).norm();
-      hover_joint = static_cast<int>(b);
+      hover = static_cast<int>(h);
     }
   }
-  for (size_t b = 0; b < J.size(); ++b) {
-    if (!sj.visible[b]) continue;
-    const bool sel = static_cast<int>(b) == selected_bone_;
-    dl->AddCircleFilled(iv(sj.pos[b]), sel ? 5.5f : 3.5f, sel ? IM_COL32(255, 80, 200, 255) : IM_COL32(255, 235, 120, 255));
-    if (hovered && static_cast<int>(b) == hover_joint) dl->AddCircle(iv(sj.pos[b]), 8.f, IM_COL32(255, 255, 255, 220), 16, 1.5f);
-  }
-  if (selected_bone_ >= 0 && selected_bone_ < static_cast<int>(J.size()) && sj.visible[static_cast<size_t>(selected_bone_)]) {
-    const auto& p = sj.pos[static_cast<size_t>(selected_bone_)];
-    dl->AddText(ImVec2(static_cast<float>(p.x()) + 8, static_cast<float>(p.y()) - 16), IM_COL32(255, 120, 220, 255),
-                sk.bones[static_cast<size_t>(selected_bone_)].name.c_str());
-  }
-  // Pick and drag: the joint moves in this view's image plane at its depth (other views follow).
-  if (drag_.bone < 0 && hovered && ImGui::IsMouseClicked(0) && hover_joint >= 0) {
-    selected_bone_ = hover_joint;
-    drag_.view = view;
-    drag_.bone = hover_joint;
-    drag_.grab_offset = sj.pos[static_cast<size_t>(hover_joint)] - mouse;
-    drag_.start_point = J[static_cast<size_t>(hover_joint)];
-    editor_.begin_drag(hover_joint);
-  }
-  if (drag_.bone >= 0 && drag_.view == view) {
-    if (ImGui::IsMouseDown(0)) {
-      const Eigen::Vector2d target_uv = to_pixel(mouse + drag_.grab_offset);
-      if (auto X = move_in_image_plane(cam, camera_from_table, drag_.start_point, target_uv))
-        editor_.drag_to(*X, move_mode_);
+  const int selected = drag_.handle >= 0 ? drag_.handle : selected_handle();
+  for (size_t h = 0; h < H.size(); ++h) {
+    if (!sj.visible[h]) continue;
+    const bool sel = static_cast<int>(h) == selected;
+    const ImVec2 c = iv(sj.pos[h]);
+    const ImU32 fill = sel ? IM_COL32(255, 80, 200, 255) : IM_COL32(255, 235, 120, 255);
+    const float r = sel ? 5.5f : 4.f;
+    if (H[h].tip) {  // a limb's end: a square
+      dl->AddRectFilled(ImVec2(c.x - r, c.y - r), ImVec2(c.x + r, c.y + r), fill);
+      dl->AddRect(ImVec2(c.x - r, c.y - r), ImVec2(c.x + r, c.y + r), IM_COL32(40, 30, 10, 255));
     } else {
+      dl->AddCircleFilled(c, r, fill);
+      dl->AddCircle(c, r, IM_COL32(40, 30, 10, 255), 12, 1.f);
+    }
+    if (static_cast<int>(h) == hover) dl->AddCircle(c, 9.f, IM_COL32(255, 255, 255, 220), 16, 1.5f);
+  }
+  // Names: the selected and the hovered joint always, the others (when shown) where they do not
+  // cover a name already drawn, limb ends first; right of the handle, else left of it.
+  std::vector<ImVec4> taken;
+  const auto label = [&](size_t h, ImU32 col, bool always) {
+    const char* text = H[h].name.c_str();
+    const ImVec2 size = ImGui::CalcTextSize(text);
+    const float x = static_cast<float>(sj.pos[h].x()), y = static_cast<float>(sj.pos[h].y()) - 0.5f * size.y;
+    for (const float left : {x + 8.f, x - 8.f - size.x}) {
+      const ImVec4 r(left - 2, y, left + size.x + 2, y + size.y);
+      bool free = true;
+      for (const auto& t : taken) free = free && (r.z < t.x || r.x > t.z || r.w < t.y || r.y > t.w);
+      if (!free && !always) continue;
+      taken.push_back(r);
+      dl->AddRectFilled(ImVec2(r.x, r.y), ImVec2(r.z, r.w), IM_COL32(0, 0, 0, 160), 3.f);
+      dl->AddText(ImVec2(left, y), col, text);
+      return;
+    }
+  };
+  if (selected >= 0 && selected < static_cast<int>(H.size()) && sj.visible[static_cast<size_t>(selected)])
+    label(static_cast<size_t>(selected), IM_COL32(255, 120, 220, 255), true);
+  if (hover >= 0 && hover != selected) label(static_cast<size_t>(hover), IM_COL32(255, 255, 255, 255), true);
+  if (show_joint_names_)
+    for (const bool tips : {true, false})
+      for (size_t h = 0; h < H.size(); ++h)
+        if (sj.visible[h] && H[h].tip == tips && static_cast<int>(h) != selected && static_cast<int>(h) != hover)
+          label(h, IM_COL32(235, 225, 190, 230), false);
+  // Pick and drag: the joint moves in this view's image plane at its depth (other views follow).
+  if (drag_.handle < 0 && hovered && ImGui::IsMouseClicked(0) && hover >= 0) {
+    selected_joint_ = H[static_cast<size_t>(hover)].name;
+    selected_bone_ = H[static_cast<size_t>(hover)].bone;
+    drag_.view = view;
+    drag_.handle = hover;
+    drag_.grab_offset = sj.pos[static_cast<size_t>(hover)] - mouse;
+    drag_.start_point = P[static_cast<size_t>(hover)];
+    editor_.begin_drag(hover);
+  }
+  if (drag_.handle >= 0 && drag_.view == view) {
+    const Eigen::Vector2d target_uv = to_pixel(mouse + drag_.grab_offset);
+    if (ImGui::IsMouseDown(0)) {
+      if (auto X = move_in_image_plane(cam, camera_from_table, drag_.start_point, target_uv)) editor_.drag_to(*X, move_mode_);
+    } else {
+      // Released: on the silhouette's medial axis when snapping (camera views only).
+      if (snap_to_silhouette_ && mask) {
+        // Within 40 screen pixels of where it was dropped, whatever the zoom.
+        const double reach_px = 40.0 * (to_pixel(mouse + Eigen::Vector2d(1, 0)) - to_pixel(mouse)).norm();
+        if (auto snapped = snap_point(view, *mask, target_uv, reach_px)) {
+          if (auto X = move_in_image_plane(cam, camera_from_table, drag_.start_point, *snapped)) {
+            editor_.drag_to(*X, move_mode_);
+            char m[160];
+            std::snprintf(m, sizeof m, "%s snapped to the medial axis of %s's silhouette (%.1f px)", editor_.drag_handle().name.c_str(),
+                          view.c_str(), (*snapped - target_uv).norm());
+            message(m);
+          }
+        } else {
+          message(editor_.drag_handle().name + ": no silhouette's medial axis near, not snapped");
+        }
+      }
       editor_.end_drag();
       ++committed_edits_;
       drag_ = Drag{};
     }
   }
+}
+
+std::optional<Eigen::Vector2d> Studio::snap_point(const std::string& view, const cv::Mat& mask, const Eigen::Vector2d& uv,
+                                                  double reach_px) {
+  const std::string key = view + "/" + std::to_string(frame_) + "/" + std::to_string(reinterpret_cast<uintptr_t>(mask.data));
+  if (key != medial_axis_key_) {
+    medial_axis_ = silhouette::medial_axis(mask);
+    medial_axis_key_ = key;
+  }
+  return silhouette::nearest_axis_point(medial_axis_, uv, reach_px);
 }
 
 }  // namespace tt::ui

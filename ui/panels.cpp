@@ -6,6 +6,7 @@
 
 #include <imgui.h>
 
+#include "core/body/joint_handles.hpp"
 #include "core/geometry/ply_io.hpp"
 #include "core/pipeline/reconstruct.hpp"
 #include "core/pipeline/settings.hpp"
@@ -90,39 +91,51 @@ void Studio::draw_skeleton_panel() {
   ImGui::EndDisabled();
   help_tip(fit && !fit->missing.empty() ? fit->missing.c_str() : "start from the automatic fit to the initial hull");
   ImGui::SameLine();
-  if (ImGui::Button("Mirror L>R")) {
-    editor_.mirror(true);
-    ++committed_edits_;
-  }
+  if (ImGui::Button("Mirror L>R")) mirror_skeleton(true);
+  help_tip("the right side becomes the exact mirror image of the left, about the body's own sagittal plane");
   ImGui::SameLine();
-  if (ImGui::Button("R>L")) {
-    editor_.mirror(false);
-    ++committed_edits_;
-  }
+  if (ImGui::Button("R>L")) mirror_skeleton(false);
+  help_tip("the left side becomes the exact mirror image of the right");
   int mode = static_cast<int>(move_mode_);
   ImGui::RadioButton("drag changes lengths", &mode, 0);
   ImGui::SameLine();
-  ImGui::BeginDisabled(!editor_.has_ik());
   ImGui::RadioButton("IK (keep lengths)", &mode, 1);
-  ImGui::EndDisabled();
+  help_tip("a drag turns only the dragged limb (a wrist: shoulder and elbow of that arm); the pelvis moves the whole body");
   move_mode_ = static_cast<MoveMode>(mode);
-  // Bone list and the selected bone's controls.
+  ImGui::Checkbox("snap to silhouette", &snap_to_silhouette_);
+  help_tip("a drag released in a camera view ends on the nearest medial axis of that view's silhouette");
+  ImGui::SameLine();
+  ImGui::Checkbox("joint names", &show_joint_names_);
+  // Joint list (the handles, named as joints) and the selected joint's controls.
   const float list_h = std::max(60.f, ImGui::GetContentRegionAvail().y - 2 * ImGui::GetFrameHeightWithSpacing() - 4);
-  ImGui::BeginChild("bones", ImVec2(0, list_h), true);
-  const auto J = editor_.joints();
-  for (int b = 0; b < ps.skeleton.bone_count(); ++b) {
-    const auto& bone = ps.skeleton.bones[static_cast<size_t>(b)];
-    char label[160];
-    std::snprintf(label, sizeof label, "%-12s  (%.3f, %.3f, %.3f)  len %.3f", bone.name.c_str(), J[static_cast<size_t>(b)].x(),
-                  J[static_cast<size_t>(b)].y(), J[static_cast<size_t>(b)].z(), bone.tip.norm());
-    if (ImGui::Selectable(label, b == selected_bone_)) selected_bone_ = b;
+  ImGui::BeginChild("joints", ImVec2(0, list_h), true);
+  const auto& H = editor_.handles();
+  const auto P = editor_.handle_positions();
+  const int sel = selected_handle();
+  for (size_t h = 0; h < H.size(); ++h) {
+    const auto& bone = ps.skeleton.bones[static_cast<size_t>(H[h].bone)];
+    char label[200];
+    if (H[h].tip)
+      std::snprintf(label, sizeof label, "%-11s (%6.3f, %6.3f, %6.3f)  end of %s", H[h].name.c_str(), P[h].x(), P[h].y(), P[h].z(),
+                    body::segment_name(bone.name).c_str());
+    else
+      std::snprintf(label, sizeof label, "%-11s (%6.3f, %6.3f, %6.3f)  %s %.3f m", H[h].name.c_str(), P[h].x(), P[h].y(), P[h].z(),
+                    body::segment_name(bone.name).c_str(), bone.tip.norm());
+    if (ImGui::Selectable(label, static_cast<int>(h) == sel)) {
+      selected_joint_ = H[h].name;
+      selected_bone_ = H[h].bone;
+    }
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("bone %s", bone.name.c_str());
   }
   ImGui::EndChild();
-  ImGui::BeginDisabled(selected_bone_ < 0);
+  ImGui::BeginDisabled(sel < 0 || selected_bone_ < 0);
   ImGui::SetNextItemWidth(90);
   ImGui::DragFloat("##scale", &scale_factor_, 0.005f, 0.5f, 2.f, "x %.3f");
   ImGui::SameLine();
-  if (ImGui::Button("Scale bone")) {
+  const std::string segment = selected_bone_ >= 0 && selected_bone_ < ps.skeleton.bone_count()
+                                  ? body::segment_name(ps.skeleton.bones[static_cast<size_t>(selected_bone_)].name)
+                                  : std::string("bone");
+  if (ImGui::Button(("Scale " + segment + "###scale_bone").c_str())) {
     editor_.scale_bone(selected_bone_, scale_factor_);
     ++committed_edits_;
   }
@@ -136,13 +149,12 @@ void Studio::draw_skeleton_panel() {
     editor_.scale_bone(selected_bone_, 1.05);
     ++committed_edits_;
   }
-  if (selected_bone_ >= 0 && selected_bone_ < static_cast<int>(J.size())) {
-    float p[3] = {static_cast<float>(J[static_cast<size_t>(selected_bone_)].x()),
-                  static_cast<float>(J[static_cast<size_t>(selected_bone_)].y()),
-                  static_cast<float>(J[static_cast<size_t>(selected_bone_)].z())};
+  if (sel >= 0 && sel < static_cast<int>(P.size())) {
+    float p[3] = {static_cast<float>(P[static_cast<size_t>(sel)].x()), static_cast<float>(P[static_cast<size_t>(sel)].y()),
+                  static_cast<float>(P[static_cast<size_t>(sel)].z())};
     ImGui::SetNextItemWidth(-80);
-    if (ImGui::InputFloat3("joint (m)", p, "%.3f", ImGuiInputTextFlags_EnterReturnsTrue)) {
-      editor_.move_joint(selected_bone_, Eigen::Vector3d(p[0], p[1], p[2]), move_mode_);
+    if (ImGui::InputFloat3((H[static_cast<size_t>(sel)].name + " (m)###joint_xyz").c_str(), p, "%.3f", ImGuiInputTextFlags_EnterReturnsTrue)) {
+      editor_.move_joint(sel, Eigen::Vector3d(p[0], p[1], p[2]), move_mode_);
       ++committed_edits_;
     }
   }

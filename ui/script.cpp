@@ -38,7 +38,9 @@ const std::map<std::string, std::pair<int, int>>& arity() {
       {"focus_item", {2, 2}},    {"assert_focus", {2, 2}}, {"assert_frame", {1, 1}},
       {"assert_playing", {1, 1}}, {"confirm", {1, 1}},     {"assert_no_question", {0, 0}},
       {"reset_skeleton", {0, 0}}, {"ask_cancel_job", {0, 0}}, {"close_window", {0, 0}},
-      {"wait_closed", {1, 1}},   {"wait_file", {2, 2}},     {"assert_source", {1, 1}},   {"export_option", {2, 2}}, {"export", {0, 0}}};
+      {"wait_closed", {1, 1}},   {"wait_file", {2, 2}},     {"assert_source", {1, 1}},   {"export_option", {2, 2}}, {"export", {0, 0}},
+      // joint placement (issue 24, item 2)
+      {"mirror", {1, 1}},        {"snap", {1, 1}},          {"print_joints", {0, 0}}};
   return a;
 }
 
@@ -129,7 +131,9 @@ std::vector<ScriptCommand> parse_script(const std::string& text, const std::stri
                   (it->second.first == it->second.second ? "" : std::string("-") + std::to_string(it->second.second)) + " argument(s)");
     if (c.name == "key" && key_code(c.args[0]) < 0)
       input_error(where + ":" + std::to_string(n) + ": key: expected left|right|space|home|end");
-    if ((c.name == "confirm" && c.args[0] != "yes" && c.args[0] != "no") ||
+    if ((c.name == "mirror" && c.args[0] != "left_to_right" && c.args[0] != "right_to_left") ||
+        (c.name == "snap" && c.args[0] != "on" && c.args[0] != "off") ||
+        (c.name == "confirm" && c.args[0] != "yes" && c.args[0] != "no") ||
         (c.name == "assert_playing" && c.args[0] != "true" && c.args[0] != "false"))
       input_error(where + ":" + std::to_string(n) + ": " + c.name + ": unexpected '" + c.args[0] + "'");
     for (const char* numeric : {"frame", "wait_ms", "wait_frames", "wait_job", "assert_job_stopped_within_ms", "assert_frame",
@@ -170,13 +174,13 @@ void ScriptRunner::next() {
 
 bool ScriptRunner::drag(const std::string& view, double dx, double dy) {
   SyntheticInput& in = host_.input();
-  const int bone = studio_.selected_bone();
+  const int handle = studio_.selected_handle();
   if (phase_ == 0) {
-    if (bone < 0) {
+    if (handle < 0) {
       fail("no joint selected (select_joint NAME first)");
       return false;
     }
-    const auto p = studio_.joint_on_screen(view, bone);
+    const auto p = studio_.joint_on_screen(view, handle);
     if (!p) {
       fail("the selected joint is not visible in view '" + view + "'");
       return false;
@@ -252,7 +256,7 @@ bool ScriptRunner::before_frame() {
     }
     if (n == "select_joint") {
       if (!studio_.select_joint(c.args[0])) {
-        fail("no bone named '" + c.args[0] + "'");
+        fail("no joint or bone named '" + c.args[0] + "'");
         return false;
       }
       next();
@@ -388,18 +392,7 @@ bool ScriptRunner::before_frame() {
       next();
       continue;
     }
-    if (n == "print_joint") {
-      const auto& ed = studio_.editor();
-      const int b = ed.empty() ? -1 : ed.current().skeleton.bone_index(c.args[0]);
-      if (b < 0) {
-        fail("no bone named '" + c.args[0] + "'");
-        return false;
-      }
-      const auto J = ed.joints()[static_cast<size_t>(b)];
-      out_ << std::setprecision(17) << "joint " << c.args[0] << " " << J.x() << " " << J.y() << " " << J.z() << std::endl;
-      next();
-      continue;
-    }
+    if (int r = step_joints(c); r >= 0) return r > 0;
     if (n == "print_frame_times") {
       const auto& all = studio_.frame_times();
       std::vector<double> ms;
@@ -430,6 +423,45 @@ bool ScriptRunner::before_frame() {
     fail("not implemented");
     return false;
   }
+}
+
+// Joint placement (issue 24, item 2): -1 when `c` is none of these, else 1 to draw a frame and
+// 0 when the script failed.
+int ScriptRunner::step_joints(const ScriptCommand& c) {
+  const std::string& n = c.name;
+  const auto& ed = studio_.editor();
+  if (n == "print_joint") {
+    // A bone's name prints its origin (as files name it), a joint's name its handle.
+    const int b = ed.empty() ? -1 : ed.current().skeleton.bone_index(c.args[0]);
+    const int h = ed.find_handle(c.args[0]);
+    if (b < 0 && h < 0) return fail("no joint or bone named '" + c.args[0] + "'"), 0;
+    const Eigen::Vector3d J = b >= 0 ? ed.joints()[static_cast<size_t>(b)] : ed.handle_positions()[static_cast<size_t>(h)];
+    out_ << std::setprecision(17) << "joint " << c.args[0] << " " << J.x() << " " << J.y() << " " << J.z() << std::endl;
+    next();
+    return 1;
+  }
+  if (n == "print_joints") {
+    const auto& H = ed.handles();
+    const auto P = ed.handle_positions();
+    for (size_t i = 0; i < H.size(); ++i)
+      out_ << std::setprecision(17) << "joint " << H[i].name << " " << P[i].x() << " " << P[i].y() << " " << P[i].z() << std::endl;
+    next();
+    return 1;
+  }
+  if (n == "mirror") {
+    if (ed.empty()) return fail("no skeleton to mirror"), 0;
+    const size_t before = studio_.messages().size();
+    studio_.mirror_skeleton(c.args[0] == "left_to_right");
+    for (size_t i = before; i < studio_.messages().size(); ++i) out_ << studio_.messages()[i] << std::endl;
+    next();
+    return 1;
+  }
+  if (n == "snap") {
+    studio_.set_snap_to_silhouette(c.args[0] == "on");
+    next();
+    return 1;
+  }
+  return -1;
 }
 
 // Keyboard focus, questions and closing: -1 when `c` is none of these, else 1 to draw a frame

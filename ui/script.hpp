@@ -6,7 +6,8 @@
 //   frame N                        set the current frame, wait until its views are shown
 //   play | pause                   playback
 //   key NAME                       press and release left|right|space|home|end
-//   select_joint NAME              select a bone's joint by name
+//   select_joint NAME              select a joint by its name (elbow_l, wrist_r, head_top, ...) or
+//                                  a bone's name (the joint at the bone's origin)
 //   drag_joint_image CAMERA DX DY  drag the selected joint in CAMERA's image view by (DX, DY)
 //                                  screen pixels with mouse events on its drawn position
 //   drag_joint_3d DX DY            the same in the 3D viewport
@@ -21,7 +22,12 @@
 //   assert_job_stopped_within_ms N fails unless the job stopped within N ms of cancel_job
 //   assert_job_state STATE         done|cancelled|failed|running|idle
 //   screenshot OUT.png             save the whole studio frame
-//   print_joint NAME               "joint NAME x y z" (table frame, full precision)
+//   print_joint NAME               "joint NAME x y z" (table frame, full precision): a joint's
+//                                  handle, or a bone's origin
+//   print_joints                   the same for every joint handle
+//   mirror left_to_right|right_to_left   the skeleton panel's Mirror buttons (prints what the
+//                                  studio says)
+//   snap on|off                    snap-to-silhouette for drags released in camera views
 //   print_frame_times              count, median, 95th percentile and max frame time (ms)
 //   reset_frame_times              start measuring afresh
 //   focus_item WINDOW LABEL        put the keyboard focus on a widget, as Tab would
@@ -78,6 +84,7 @@ class ScriptRunner {
   void fail(const std::string& why);
   void next();
   int step_checks(const ScriptCommand& c);
+  int step_joints(const ScriptCommand& c);
   bool drag(const std::string& view, double dx, double dy);
 
   Studio& studio_;

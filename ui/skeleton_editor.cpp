@@ -1,8 +1,12 @@
 #include "ui/skeleton_editor.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include <Eigen/Dense>
+
+#include "core/body/mirror.hpp"
+#include "core/body/skeleton_fit.hpp"
 
 namespace tt::ui {
 
@@ -48,12 +52,19 @@ void set_joint_position(PlacedSkeleton& s, int b, const Eigen::Vector3d& target)
   }
 }
 
+void set_tip_position(PlacedSkeleton& s, int b, const Eigen::Vector3d& target) {
+  body::Skeleton& sk = s.skeleton;
+  if (b < 0 || b >= sk.bone_count()) throw std::out_of_range("set_tip_position: bone index");
+  const Eigen::Matrix4d Mb = body::forward_kinematics(sk, s.pose)[static_cast<size_t>(b)];
+  sk.bones[static_cast<size_t>(b)].tip = (Mb.inverse() * target.homogeneous()).head<3>();
+}
+
 void SkeletonEditor::open(PlacedSkeleton initial, std::filesystem::path save_to) {
   history_.clear();
   history_.push_back(std::move(initial));
   index_ = 0;
   live_.reset();
-  drag_bone_ = -1;
+  drag_handle_ = {};
   save_to_ = std::move(save_to);
   save_error_.clear();
   ++version_;
@@ -76,41 +87,80 @@ std::vector<Eigen::Vector3d> SkeletonEditor::tips() const {
   return body::tip_positions(s.skeleton, body::forward_kinematics(s.skeleton, s.pose));
 }
 
-PlacedSkeleton SkeletonEditor::moved(const PlacedSkeleton& base, int bone, const Eigen::Vector3d& target,
+const std::vector<body::JointHandle>& SkeletonEditor::handles() const {
+  if (empty()) {
+    handles_.clear();
+  } else if (handles_version_ != version_) {
+    handles_ = body::joint_handles(current().skeleton);
+    handles_version_ = version_;
+  }
+  return handles_;
+}
+
+std::vector<Eigen::Vector3d> SkeletonEditor::handle_positions() const {
+  if (empty()) return {};
+  const auto& s = current();
+  const auto M = body::forward_kinematics(s.skeleton, s.pose);
+  std::vector<Eigen::Vector3d> p;
+  for (const auto& h : handles()) p.push_back(body::handle_position(s.skeleton, M, h));
+  return p;
+}
+
+int SkeletonEditor::find_handle(const std::string& name) const {
+  return empty() ? -1 : body::find_handle(current().skeleton, handles(), name);
+}
+
+PlacedSkeleton SkeletonEditor::moved(const PlacedSkeleton& base, const body::JointHandle& h, const Eigen::Vector3d& target,
                                      MoveMode mode) const {
   PlacedSkeleton s = base;
-  if (mode == MoveMode::kIk && ik_ && base.skeleton.bones[static_cast<size_t>(bone)].parent >= 0) {
-    s.pose = s.skeleton.clamp(ik_(s.skeleton, s.pose, bone, target));
+  const auto& sk = base.skeleton;
+  const bool root = !h.tip && sk.bones[static_cast<size_t>(h.bone)].parent < 0;
+  if (mode == MoveMode::kIk && !root) {
+    body::IkOptions o;
+    o.move_tip = h.tip;
+    o.chain = body::ik_chain(sk, h);
+    // The two bones next to the handle turn freely (a faint pull to stay only settles the
+    // redundancy, so the joint ends under the mouse); those further up (a clavicle) turn only
+    // where they must.
+    o.chain_stiffness.assign(o.chain.size(), 0.02);
+    for (size_t i = 2; i < o.chain.size(); ++i) o.chain_stiffness[i] = 1.0;
+    s.pose = body::ik_move_joint(sk, s.pose, h.bone, target, o);
+  } else if (h.tip) {
+    set_tip_position(s, h.bone, target);
   } else {
-    set_joint_position(s, bone, target);
+    // Every bone starting at this point moves with it (those hanging from one of them follow).
+    for (int b : h.origins) {
+      const int p = sk.bones[static_cast<size_t>(b)].parent;
+      if (std::find(h.origins.begin(), h.origins.end(), p) == h.origins.end()) set_joint_position(s, b, target);
+    }
   }
   return s;
 }
 
-void SkeletonEditor::begin_drag(int bone) {
-  if (empty() || bone < 0 || bone >= current().skeleton.bone_count()) return;
-  drag_bone_ = bone;
+void SkeletonEditor::begin_drag(int handle) {
+  if (empty() || handle < 0 || handle >= static_cast<int>(handles().size())) return;
+  drag_handle_ = handles()[static_cast<size_t>(handle)];
   live_ = history_[index_];
   ++version_;
 }
 
 void SkeletonEditor::drag_to(const Eigen::Vector3d& target, MoveMode mode) {
-  if (drag_bone_ < 0) return;
-  live_ = moved(history_[index_], drag_bone_, target, mode);
+  if (!dragging()) return;
+  live_ = moved(history_[index_], drag_handle_, target, mode);
   ++version_;
 }
 
 void SkeletonEditor::end_drag() {
-  if (drag_bone_ < 0) return;
+  if (!dragging()) return;
   PlacedSkeleton s = std::move(*live_);
   live_.reset();
-  drag_bone_ = -1;
+  drag_handle_ = {};
   commit(std::move(s));
 }
 
 void SkeletonEditor::cancel_drag() {
   live_.reset();
-  drag_bone_ = -1;
+  drag_handle_ = {};
   ++version_;
 }
 
@@ -134,9 +184,10 @@ void SkeletonEditor::save() {
   }
 }
 
-void SkeletonEditor::move_joint(int bone, const Eigen::Vector3d& target, MoveMode mode) {
-  if (empty() || bone < 0 || bone >= current().skeleton.bone_count()) return;
-  commit(moved(history_[index_], bone, target, mode));
+void SkeletonEditor::move_joint(int handle, const Eigen::Vector3d& target, MoveMode mode) {
+  if (empty() || handle < 0 || handle >= static_cast<int>(handles().size())) return;
+  const body::JointHandle h = handles()[static_cast<size_t>(handle)];
+  commit(moved(history_[index_], h, target, mode));
 }
 
 void SkeletonEditor::scale_bone(int b, double factor) {
@@ -149,39 +200,17 @@ void SkeletonEditor::scale_bone(int b, double factor) {
   commit(std::move(s));
 }
 
-void SkeletonEditor::mirror(bool left_to_right) {
-  if (empty()) return;
+SkeletonEditor::MirrorOutcome SkeletonEditor::mirror(bool left_to_right) {
+  if (empty()) return {};
   PlacedSkeleton s = history_[index_];
-  const body::Skeleton& sk = s.skeleton;
-  const std::string from = left_to_right ? "_l" : "_r", to = left_to_right ? "_r" : "_l";
-  std::vector<std::pair<int, int>> pairs;  // (source, destination), destinations in bone order
-  for (int b = 0; b < sk.bone_count(); ++b) {
-    const std::string& n = sk.bones[static_cast<size_t>(b)].name;
-    if (n.size() > 2 && n.compare(n.size() - 2, 2, to) == 0) {
-      const int src = sk.bone_index(n.substr(0, n.size() - 2) + from);
-      if (src >= 0) pairs.emplace_back(src, b);
-    }
-  }
-  if (pairs.empty()) return;
-  auto M = body::forward_kinematics(sk, s.pose);
-  const auto J = body::joint_positions(sk, M);
-  const auto T = body::tip_positions(sk, M);
-  Eigen::Vector3d lateral = Eigen::Vector3d::Zero(), mid = Eigen::Vector3d::Zero();
-  for (auto [a, b] : pairs) {
-    lateral += J[static_cast<size_t>(a)] - J[static_cast<size_t>(b)];
-    mid += 0.5 * (J[static_cast<size_t>(a)] + J[static_cast<size_t>(b)]);
-  }
-  if (lateral.norm() < 1e-9) return;
-  const Eigen::Vector3d n = lateral.normalized();
-  mid /= static_cast<double>(pairs.size());
-  auto reflect = [&](const Eigen::Vector3d& p) { return Eigen::Vector3d(p - 2.0 * (p - mid).dot(n) * n); };
-  for (auto [a, b] : pairs) set_joint_position(s, b, reflect(J[static_cast<size_t>(a)]));
-  M = body::forward_kinematics(s.skeleton, s.pose);
-  for (auto [a, b] : pairs) {
-    const Eigen::Vector3d tip = reflect(T[static_cast<size_t>(a)]);
-    s.skeleton.bones[static_cast<size_t>(b)].tip = (M[static_cast<size_t>(b)].inverse() * tip.homogeneous()).head<3>();
-  }
+  if (body::side_pairs(s.skeleton, left_to_right).empty()) return {{"no left and right bones to mirror"}, {}};
+  const body::MirrorResult r = body::mirror_side(s.skeleton, s.pose, left_to_right);
+  MirrorOutcome out{r.skipped, r.notes};
+  for (const auto& c : r.clamped) out.problems.push_back(c + " (its limit)");
+  s.skeleton = r.skeleton;
+  s.pose = r.theta;
   commit(std::move(s));
+  return out;
 }
 
 void SkeletonEditor::replace(PlacedSkeleton s, const std::string& source) {

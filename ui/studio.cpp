@@ -32,9 +32,6 @@ Studio::Studio(Host& host) : host_(host) {
   profile_ = prof && *prof && std::string(prof) != "0";
   host_.context().make_current();
   renderer_ = std::make_unique<render::CameraRenderer>();
-  editor_.set_ik([](const body::Skeleton& s, const Eigen::VectorXd& pose, int bone, const Eigen::Vector3d& target) {
-    return body::ik_move_joint(s, pose, bone, target);
-  });
   overlay_program_ = render::compile_program(shaders::ui_overlay_vs, shaders::ui_overlay_fs, "ui_overlay");
   glGenVertexArrays(1, &empty_vao_);
   jobs_.set_wake([&host] { host.wake(); });
@@ -69,11 +66,21 @@ void Studio::set_frame(int t) {
 }
 
 bool Studio::select_joint(const std::string& name) {
-  if (editor_.empty()) return false;
-  const int b = editor_.current().skeleton.bone_index(name);
-  if (b < 0) return false;
-  selected_bone_ = b;
+  const int h = editor_.find_handle(name);
+  if (h < 0) return false;
+  selected_joint_ = editor_.handles()[static_cast<size_t>(h)].name;
+  selected_bone_ = editor_.handles()[static_cast<size_t>(h)].bone;
   return true;
+}
+
+int Studio::selected_handle() const { return selected_joint_.empty() ? -1 : editor_.find_handle(selected_joint_); }
+
+void Studio::mirror_skeleton(bool left_to_right) {
+  const auto out = editor_.mirror(left_to_right);
+  ++committed_edits_;
+  if (out.problems.empty()) message(std::string("mirrored ") + (left_to_right ? "left onto right" : "right onto left") + " exactly");
+  for (const auto& n : out.problems) message("mirror: not exact: " + n);
+  for (const auto& n : out.notes) message("mirror: " + n);
 }
 
 bool Studio::views_ready() const {
@@ -83,11 +90,11 @@ bool Studio::views_ready() const {
   return true;
 }
 
-std::optional<Eigen::Vector2d> Studio::joint_on_screen(const std::string& view, int bone) const {
+std::optional<Eigen::Vector2d> Studio::joint_on_screen(const std::string& view, int handle) const {
   auto it = screen_joints_.find(view);
-  if (it == screen_joints_.end() || bone < 0 || bone >= static_cast<int>(it->second.pos.size())) return std::nullopt;
-  if (!it->second.visible[static_cast<size_t>(bone)]) return std::nullopt;
-  return it->second.pos[static_cast<size_t>(bone)];
+  if (it == screen_joints_.end() || handle < 0 || handle >= static_cast<int>(it->second.pos.size())) return std::nullopt;
+  if (!it->second.visible[static_cast<size_t>(handle)]) return std::nullopt;
+  return it->second.pos[static_cast<size_t>(handle)];
 }
 
 // ---------------------------------------------------------------- opening
@@ -233,6 +240,9 @@ void Studio::reset_panels() {
   settings_stale_.clear();
   committed_edits_ = 0;
   selected_bone_ = -1;
+  selected_joint_.clear();
+  medial_axis_key_.clear();
+  medial_axis_.release();
   drag_ = Drag{};
   question_.reset();
   closing_ = false;
@@ -466,7 +476,7 @@ bool Studio::frame(cv::Mat* capture_out) {
 // playback step while playing, a few times a second while a job runs (its progress also wakes
 // it) and rarely when idle.
 double Studio::idle_wait_s() const {
-  if (drag_.bone >= 0 || ImGui::IsAnyMouseDown() || !cache_.idle() || gt_pending_.valid()) return 0;
+  if (drag_.handle >= 0 || ImGui::IsAnyMouseDown() || !cache_.idle() || gt_pending_.valid()) return 0;
   if (playing_ && frame_count() > 1) return std::max(0.0, 1.0 / std::max(1.f, play_fps_) - play_accum_);
   if (jobs_.running() || closing_) return 0.5;
   if (ImGui::GetIO().WantTextInput) return 0.5;  // the text cursor blinks

@@ -75,7 +75,10 @@ class Studio {
   void set_frame(int t);
   void set_playing(bool p) { playing_ = p; }
   bool playing() const { return playing_; }
-  bool select_joint(const std::string& bone_name);
+  /// Selects a joint handle by joint name ("wrist_l") or bone name (the handle at its origin).
+  bool select_joint(const std::string& name);
+  /// The selected handle (index into editor().handles(), -1 when none) and its bone.
+  int selected_handle() const;
   int selected_bone() const { return selected_bone_; }
   SkeletonEditor& editor() { return editor_; }
   JobRunner& jobs() { return jobs_; }
@@ -90,6 +93,12 @@ class Studio {
   const std::vector<std::string>& messages() const { return messages_; }
   void set_shading(Shading s) { shading_ = s; }
   void set_move_mode(MoveMode m) { move_mode_ = m; }
+  /// Snap-to-silhouette: a drag released in a camera view puts the joint on the nearest point of
+  /// the medial axis of that view's input silhouette (then IK, as during the drag).
+  void set_snap_to_silhouette(bool on) { snap_to_silhouette_ = on; }
+  bool snap_to_silhouette() const { return snap_to_silhouette_; }
+  /// The skeleton panel's Mirror buttons (messages say what could not be mirrored exactly).
+  void mirror_skeleton(bool left_to_right);
 
   /// A question before a destructive action (reset, overwrite, cancel, close while a job runs),
   /// shown as a modal; `yes` runs on the confirming button, `no` (may be empty) otherwise.
@@ -110,9 +119,9 @@ class Studio {
   /// extension gets the format's); asks before overwriting a file, then starts the export job.
   bool request_export();
 
-  /// Screen position (pixels, top-left origin) of a joint in a camera's image view or in the 3D
-  /// viewport (camera "3d"), as drawn in the last frame; nullopt when not visible.
-  std::optional<Eigen::Vector2d> joint_on_screen(const std::string& view, int bone) const;
+  /// Screen position (pixels, top-left origin) of a joint handle in a camera's image view or in
+  /// the 3D viewport (camera "3d"), as drawn in the last frame; nullopt when not visible.
+  std::optional<Eigen::Vector2d> joint_on_screen(const std::string& view, int handle) const;
   /// Seconds each frame took, from begin to presented (without the window's wait for events).
   const std::vector<double>& frame_times() const { return frame_times_; }
   /// True when the image views of the current frame are decoded and shown.
@@ -169,10 +178,15 @@ class Studio {
   void draw_export_dialog();
   void set_export_format(int f);
   bool start_export(const std::filesystem::path& path);
-  // joint picking and dragging shared by the views
+  // joint picking and dragging shared by the views; `mask`: the view's input silhouette (for
+  // snap-to-silhouette), null in the 3D view
   void joint_interaction(const std::string& view, const capture::Camera& cam, const Eigen::Matrix4d& camera_from_table,
                          const std::function<Eigen::Vector2d(const Eigen::Vector2d&)>& to_screen,
-                         const std::function<Eigen::Vector2d(const Eigen::Vector2d&)>& to_pixel, bool hovered);
+                         const std::function<Eigen::Vector2d(const Eigen::Vector2d&)>& to_pixel, bool hovered,
+                         const cv::Mat* mask = nullptr);
+  /// Where a joint dropped at `uv` in a view with this mask snaps to (the nearest medial-axis
+  /// pixel within reach_px image pixels), if anywhere.
+  std::optional<Eigen::Vector2d> snap_point(const std::string& view, const cv::Mat& mask, const Eigen::Vector2d& uv, double reach_px);
 
   Host& host_;
   // what is open
@@ -188,6 +202,8 @@ class Studio {
   float play_fps_ = 10.f;
   double play_accum_ = 0;
   int selected_bone_ = -1;
+  std::string selected_joint_;  // the selected handle's name
+  bool show_joint_names_ = true, snap_to_silhouette_ = false;
   bool show_placed_skeleton_ = true, show_tracked_skeleton_ = true;
   MoveMode move_mode_ = MoveMode::kIk;
   float scale_factor_ = 1.05f;
@@ -218,9 +234,11 @@ class Studio {
   unsigned long viewport_key_version_ = ~0ul;
   std::string viewport_key_;
   std::map<std::string, ScreenJoints> screen_joints_;
+  std::string medial_axis_key_;  // the view and frame medial_axis_ belongs to
+  cv::Mat medial_axis_;
   struct Drag {
     std::string view;
-    int bone = -1;
+    int handle = -1;
     Eigen::Vector2d grab_offset = Eigen::Vector2d::Zero();
     Eigen::Vector3d start_point = Eigen::Vector3d::Zero();  // the joint (table frame) when grabbed
   } drag_;

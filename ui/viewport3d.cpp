@@ -201,7 +201,7 @@ void Studio::draw_viewport(float w, float h) {
   }
   // Orbit (left drag off a joint), pan (right/middle drag), zoom (wheel).
   const ImGuiIO& io = ImGui::GetIO();
-  if (active && drag_.bone < 0) {
+  if (active && drag_.handle < 0) {
     if (ImGui::IsMouseDragging(0, 1.f)) orbit_.orbit(io.MouseDelta.x, io.MouseDelta.y);
     if (ImGui::IsMouseDragging(1, 1.f) || ImGui::IsMouseDragging(2, 1.f)) orbit_.pan(io.MouseDelta.x, io.MouseDelta.y, ch);
   }

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "core/body/default_skeleton.hpp"
+#include "core/body/mirror.hpp"
 #include "core/util/error.hpp"
 #include "tests/test_support.hpp"
 #include "ui/job_runner.hpp"
@@ -38,7 +39,7 @@ TEST(SkeletonEditor, MovingAJointPutsItOnTheTargetAndKeepsTheOthers) {
   const int b = ed.current().skeleton.bone_index("radius_l");
   const auto before = ed.joints();
   const Eigen::Vector3d target = before[b] + Eigen::Vector3d(0.03, -0.02, 0.05);
-  ed.move_joint(b, target, tt::ui::MoveMode::kOffset);
+  ed.move_joint(ed.find_handle("elbow_l"), target, tt::ui::MoveMode::kOffset);
   const auto after = ed.joints();
   EXPECT_LT((after[b] - target).norm(), 1e-12);
   const int parent = ed.current().skeleton.bones[b].parent;
@@ -47,7 +48,7 @@ TEST(SkeletonEditor, MovingAJointPutsItOnTheTargetAndKeepsTheOthers) {
   EXPECT_EQ(ed.current().source, "edited");
   // The root moves by its translation freedoms, carrying everything.
   const Eigen::Vector3d shift(0.1, 0.0, -0.02);
-  ed.move_joint(0, after[0] + shift, tt::ui::MoveMode::kOffset);
+  ed.move_joint(ed.find_handle("pelvis"), after[0] + shift, tt::ui::MoveMode::kOffset);
   const auto moved = ed.joints();
   for (size_t i = 0; i < moved.size(); ++i) EXPECT_LT((moved[i] - after[i] - shift).norm(), 1e-12) << i;
 }
@@ -64,7 +65,7 @@ TEST(SkeletonEditor, ScaleMirrorUndoRedoReset) {
   EXPECT_NEAR((ed.joints()[rl] - ed.joints()[hl]).norm(), 1.2 * len, 1e-9);
   // Mirror left to right: the right elbow becomes the reflection of the left one, so the two
   // upper arms have the same length again.
-  ed.mirror(true);
+  EXPECT_TRUE(ed.mirror(true).problems.empty());
   const auto j2 = ed.joints();
   EXPECT_NEAR((j2[rr] - j2[hr]).norm(), (j2[rl] - j2[hl]).norm(), 1e-9);
   EXPECT_TRUE(ed.can_undo());
@@ -86,7 +87,7 @@ TEST(SkeletonEditor, EveryCommittedEditIsSavedAndReloadsExactly) {
   ed.open(default_placed(), file);
   EXPECT_FALSE(std::filesystem::exists(file));  // opening saves nothing
   const int b = ed.current().skeleton.bone_index("tibia_r");
-  ed.begin_drag(b);
+  ed.begin_drag(ed.find_handle("knee_r"));
   ed.drag_to(ed.joints()[b] + Eigen::Vector3d(0.0123456789, 0.01, -0.0071), tt::ui::MoveMode::kOffset);
   EXPECT_EQ(ed.saves(), 0);  // a drag in progress is not saved
   ed.end_drag();
@@ -102,6 +103,86 @@ TEST(SkeletonEditor, EveryCommittedEditIsSavedAndReloadsExactly) {
   ed.undo();
   EXPECT_EQ(ed.saves(), 2);  // what is shown is what is saved
   EXPECT_EQ(tt::pipeline::load_placed_skeleton(file).source, "auto");
+}
+
+// IK drags turn only the dragged limb (issue 24, item 2): a wrist moves that arm's elbow and
+// wrist (and its shoulder by the clavicle, a little), nothing else; the pelvis moves everything.
+TEST(SkeletonEditor, IkDragOfAWristMovesOnlyThatArmAndTheWristEndsThere) {
+  SkeletonEditor ed;
+  PlacedSkeleton start = default_placed();
+  start.pose = tt::body::a_pose(start.skeleton);
+  ed.open(start, {});
+  const int w = ed.find_handle("wrist_r");
+  ASSERT_GE(w, 0);
+  const auto before = ed.handle_positions();
+  const Eigen::Vector3d target = before[w] + Eigen::Vector3d(-0.04, -0.12, 0.15);
+  ed.begin_drag(w);
+  ed.drag_to(target, tt::ui::MoveMode::kIk);
+  ed.end_drag();
+  const auto after = ed.handle_positions();
+  EXPECT_LT((after[w] - target).norm(), 0.003);
+  const auto& H = ed.handles();
+  for (size_t h = 0; h < H.size(); ++h) {
+    if (H[h].name == "wrist_r" || H[h].name == "elbow_r" || H[h].name == "shoulder_r") continue;
+    EXPECT_EQ(after[h], before[h]) << H[h].name;
+  }
+  EXPECT_LT((after[ed.find_handle("shoulder_r")] - before[ed.find_handle("shoulder_r")]).norm(), 0.02);
+  // Lengths kept: only angles changed.
+  const auto& sk = ed.current().skeleton;
+  for (int b = 0; b < sk.bone_count(); ++b) {
+    EXPECT_EQ(sk.bones[b].rest_offset, start.skeleton.bones[b].rest_offset);
+    EXPECT_EQ(sk.bones[b].tip, start.skeleton.bones[b].tip);
+  }
+  // The pelvis in IK mode moves the whole body by the root's translation.
+  const Eigen::Vector3d shift(0.02, -0.01, 0.03);
+  const int pelvis = ed.find_handle("pelvis");
+  ed.move_joint(pelvis, after[pelvis] + shift, tt::ui::MoveMode::kIk);
+  const auto moved = ed.handle_positions();
+  for (size_t h = 0; h < H.size(); ++h) EXPECT_LT((moved[h] - after[h] - shift).norm(), 1e-12) << H[h].name;
+  // A tip in length mode: the forearm's length changes, nothing else moves.
+  const Eigen::Vector3d tip_target = moved[w] + Eigen::Vector3d(0.01, 0, -0.02);
+  ed.move_joint(w, tip_target, tt::ui::MoveMode::kOffset);
+  const auto tipped = ed.handle_positions();
+  EXPECT_LT((tipped[w] - tip_target).norm(), 1e-12);
+  for (size_t h = 0; h < H.size(); ++h)
+    if (static_cast<int>(h) != w) {
+      EXPECT_EQ(tipped[h], moved[h]) << H[h].name;
+    }
+}
+
+TEST(SkeletonEditor, MirrorAfterAnEditIsExactAboutTheSagittalPlane) {
+  SkeletonEditor ed;
+  PlacedSkeleton start = default_placed();
+  start.pose = tt::body::a_pose(start.skeleton);
+  ed.open(start, {});
+  // One edit on the right arm (IK) and one on the left leg (lengths), then right onto left.
+  const int w = ed.find_handle("wrist_r");
+  ed.move_joint(w, ed.handle_positions()[w] + Eigen::Vector3d(0.03, -0.1, 0.12), tt::ui::MoveMode::kIk);
+  const int k = ed.find_handle("knee_l");
+  ed.move_joint(k, ed.handle_positions()[k] + Eigen::Vector3d(0.02, -0.03, 0.01), tt::ui::MoveMode::kOffset);
+  const auto j0 = ed.joints(), t0 = ed.tips();
+  const auto plane = tt::body::sagittal_plane(ed.current().skeleton, ed.current().pose);
+  const auto out = ed.mirror(false);
+  EXPECT_TRUE(out.problems.empty());
+  const auto j1 = ed.joints(), t1 = ed.tips();
+  const auto& sk = ed.current().skeleton;
+  const auto pairs = tt::body::side_pairs(sk, false);
+  EXPECT_EQ(pairs.size(), 6u);  // clavicle, humerus, radius, femur, tibia, foot
+  std::vector<bool> dest(sk.bones.size(), false);
+  for (auto [r, l] : pairs) {
+    dest[static_cast<size_t>(l)] = true;
+    EXPECT_LT((j1[l] - plane.reflect(j0[r])).norm(), 1e-3) << sk.bones[l].name;  // within 1 mm
+    EXPECT_LT((t1[l] - plane.reflect(t0[r])).norm(), 1e-3) << sk.bones[l].name;
+    EXPECT_LT((j1[l] - plane.reflect(j0[r])).norm(), 1e-9) << sk.bones[l].name;  // in fact exactly
+  }
+  for (size_t b = 0; b < dest.size(); ++b) {
+    if (dest[b]) continue;
+    EXPECT_EQ(j1[b], j0[b]) << sk.bones[b].name;  // the right side and the middle stay
+    EXPECT_EQ(t1[b], t0[b]) << sk.bones[b].name;
+  }
+  // The default skeleton's spine is off the pelvis's plane: the left clavicle now starts apart.
+  ASSERT_EQ(out.notes.size(), 1u);
+  EXPECT_NE(out.notes[0].find("clavicle_l"), std::string::npos) << out.notes[0];
 }
 
 TEST(JobRunner, ReportsProgressCancelsPromptlyAndKeepsErrors) {
