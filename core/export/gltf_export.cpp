@@ -119,8 +119,11 @@ void gltf_vertex_weights(const body::SkinWeights& w, size_t k, std::array<int, 4
   weights[0] = 1.f - fsum;  // the largest absorbs the float rounding: the sum is 1 in float
 }
 
-std::string glb_bytes(const body::SkinnedModel& model, const std::vector<Eigen::VectorXd>& poses,
-                      const texture::UvAtlas& atlas, const cv::Mat& texture_bgr, const GltfOptions& opt, GltfStats* stats) {
+namespace {
+
+/// InputError unless the model, its atlas (when has_uv) and the poses fit together.
+void check_export_input(const body::SkinnedModel& model, const std::vector<Eigen::VectorXd>& poses,
+                        const texture::UvAtlas& atlas, bool has_uv) {
   const body::Skeleton& s = model.skeleton;
   const geometry::Mesh& rest = model.rest;
   s.validate("glTF export");
@@ -130,7 +133,6 @@ std::string glb_bytes(const body::SkinnedModel& model, const std::vector<Eigen::
   if (model.weights.size() != rest.vertices.size())
     input_error("glTF export: skin weights for " + std::to_string(model.weights.size()) + " vertices, mesh has " +
                 std::to_string(rest.vertices.size()));
-  const bool has_uv = !atlas.uvs.empty();
   if (has_uv && (atlas.triangles.size() != rest.triangles.size() || atlas.source_vertex.size() != atlas.uvs.size()))
     input_error("glTF export: the UV atlas does not belong to this mesh");
   for (size_t t = 0; t < poses.size(); ++t)
@@ -139,16 +141,14 @@ std::string glb_bytes(const body::SkinnedModel& model, const std::vector<Eigen::
                   " values, the skeleton " + std::to_string(s.dof_count()));
   for (int b = 0; b < nb; ++b)
     if (s.bones[b].parent >= b) input_error("glTF export: bone '" + s.bones[b].name + "' comes before its parent");
+}
 
-  const Eigen::Matrix4d C = gltf_from_table();
-  const Eigen::Matrix3f Cr = C.topLeftCorner<3, 3>().cast<float>();
-  tinygltf::Model m;
-  m.asset.version = "2.0";
-  m.asset.generator = "Turntable Studio";
-  m.buffers.resize(1);
-  BinBuilder bin{m, m.buffers[0].data};
-
-  // Vertices (seam vertices duplicated by the atlas).
+/// The mesh's primitive: vertices (seam vertices duplicated by the atlas when has_uv) turned by
+/// Cr, normals, UVs, joints and weights, triangles; *vertices and *triangles get their counts.
+tinygltf::Primitive mesh_primitive(BinBuilder& bin, const body::SkinnedModel& model, const texture::UvAtlas& atlas,
+                                   bool has_uv, const Eigen::Matrix3f& Cr, size_t* vertices, size_t* triangles) {
+  const geometry::Mesh& rest = model.rest;
+  const int nb = model.skeleton.bone_count();
   const size_t nv = has_uv ? atlas.uvs.size() : rest.vertices.size();
   auto src = [&](size_t i) { return has_uv ? static_cast<size_t>(atlas.source_vertex[i]) : i; };
   const std::vector<geometry::Vec3f> vn = rest.normals.size() == rest.vertices.size() ? rest.normals : geometry::vertex_normals(rest);
@@ -182,6 +182,8 @@ std::string glb_bytes(const body::SkinnedModel& model, const std::vector<Eigen::
   idx.reserve(tris.size() * 3);
   for (const auto& t : tris)
     for (int v : t) idx.push_back(static_cast<std::uint32_t>(v));
+  *vertices = nv;
+  *triangles = tris.size();
 
   tinygltf::Primitive prim;
   prim.mode = TINYGLTF_MODE_TRIANGLES;
@@ -194,8 +196,12 @@ std::string glb_bytes(const body::SkinnedModel& model, const std::vector<Eigen::
       : bin.accessor(j16, 4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, kArrayBuffer, false);
   prim.attributes["WEIGHTS_0"] = bin.accessor(wts, 4, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, kArrayBuffer, false);
   prim.indices = bin.accessor(idx, 1, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, kElementArrayBuffer, false);
+  return prim;
+}
 
-  // Material with the embedded base-colour texture.
+/// The material, with the embedded base-colour texture when there are UVs and a texture;
+/// returns the seconds the PNG encoding took.
+double add_material(BinBuilder& bin, tinygltf::Model& m, const cv::Mat& texture_bgr, bool has_uv, const GltfOptions& opt) {
   tinygltf::Material mat;
   mat.name = opt.name + "_material";
   mat.pbrMetallicRoughness.metallicFactor = 0.0;
@@ -227,14 +233,13 @@ std::string glb_bytes(const body::SkinnedModel& model, const std::vector<Eigen::
     mat.pbrMetallicRoughness.baseColorFactor = {0.7, 0.7, 0.7, 1.0};
   }
   m.materials.push_back(mat);
-  prim.material = 0;
-  tinygltf::Mesh mesh;
-  mesh.name = opt.name;
-  mesh.primitives.push_back(prim);
-  m.meshes.push_back(mesh);
+  return png_s;
+}
 
-  // Nodes: bones 0..nb-1 (rest TRS), the table-frame node (y-up turn) above the root bones, the
-  // mesh node (a scene root: skinned meshes ignore their parents' transforms).
+/// Nodes: bones 0..nb-1 (rest TRS), the table-frame node (turn C, y up) above the root bones,
+/// the mesh node (a scene root: skinned meshes ignore their parents' transforms); the skin.
+void add_skeleton(BinBuilder& bin, tinygltf::Model& m, const body::Skeleton& s, const Eigen::Matrix4d& C, const std::string& name) {
+  const int nb = s.bone_count();
   const Eigen::VectorXd zero = s.zero_pose();
   for (int b = 0; b < nb; ++b) {
     tinygltf::Node node;
@@ -247,7 +252,6 @@ std::string glb_bytes(const body::SkinnedModel& model, const std::vector<Eigen::
     for (int c : s.children(b)) node.children.push_back(c);
     m.nodes.push_back(node);
   }
-  const int table_node = nb, mesh_node = nb + 1;
   {
     tinygltf::Node node;
     node.name = "table_frame_z_up";
@@ -259,7 +263,7 @@ std::string glb_bytes(const body::SkinnedModel& model, const std::vector<Eigen::
   }
   {
     tinygltf::Node node;
-    node.name = opt.name;
+    node.name = name;
     node.mesh = 0;
     node.skin = 0;
     m.nodes.push_back(node);
@@ -273,57 +277,88 @@ std::string glb_bytes(const body::SkinnedModel& model, const std::vector<Eigen::
     for (int c = 0; c < 16; ++c) ibm[16 * b + c] = static_cast<float>(inv(c % 4, c / 4));
   }
   tinygltf::Skin skin;
-  skin.name = opt.name + "_skin";
+  skin.name = name + "_skin";
   skin.inverseBindMatrices = bin.accessor(ibm, 16, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_MAT4, 0, false);
-  skin.skeleton = table_node;
+  skin.skeleton = nb;  // the table-frame node
   for (int b = 0; b < nb; ++b) skin.joints.push_back(b);
   m.skins.push_back(skin);
+}
 
-  // Animation: one keyframe per frame.
-  int frames = 0;
-  if (opt.animation && !poses.empty()) {
-    if (!(opt.fps > 0)) input_error("glTF export: fps must be positive");
-    frames = static_cast<int>(poses.size());
-    std::vector<float> times(frames);
-    for (int k = 0; k < frames; ++k) times[k] = static_cast<float>(k / opt.fps);
-    const int input = bin.accessor(times, 1, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, 0, true);
-    tinygltf::Animation anim;
-    anim.name = "tracked_motion";
-    for (int b = 0; b < nb; ++b) {
-      bool rot = false, trans = false;
-      for (const auto& d : s.bones[b].dofs) (d.type == body::DofType::kRotation ? rot : trans) = true;
-      if (!rot && !trans) continue;
-      std::vector<float> r, t;
-      Eigen::Quaterniond prev(1, 0, 0, 0);
-      for (int k = 0; k < frames; ++k) {
-        Eigen::Vector3d tv;
-        Eigen::Quaterniond q;
-        decompose(local_transform(s, b, poses[k]), s.bones[b].name, tv, q);
-        if (!tv.allFinite() || !q.coeffs().allFinite())
-          input_error("glTF export: pose of frame " + std::to_string(k) + " is not finite at bone '" + s.bones[b].name + "'");
-        if (k > 0 && q.dot(prev) < 0) q.coeffs() = -q.coeffs();  // shortest-path interpolation
-        prev = q;
-        r.insert(r.end(), {static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z()), static_cast<float>(q.w())});
-        t.insert(t.end(), {static_cast<float>(tv.x()), static_cast<float>(tv.y()), static_cast<float>(tv.z())});
-      }
-      auto channel = [&](const std::vector<float>& out, int comps, int type, const char* path) {
-        tinygltf::AnimationSampler smp;
-        smp.input = input;
-        smp.output = bin.accessor(out, comps, TINYGLTF_COMPONENT_TYPE_FLOAT, type, 0, false);
-        smp.interpolation = "LINEAR";
-        anim.samplers.push_back(smp);
-        tinygltf::AnimationChannel ch;
-        ch.sampler = static_cast<int>(anim.samplers.size()) - 1;
-        ch.target_node = b;
-        ch.target_path = path;
-        anim.channels.push_back(ch);
-      };
-      if (rot) channel(r, 4, TINYGLTF_TYPE_VEC4, "rotation");
-      if (trans) channel(t, 3, TINYGLTF_TYPE_VEC3, "translation");
+/// The animation: one keyframe per frame of each moving bone; returns the frames written (0
+/// when no bone moves).
+int add_animation(BinBuilder& bin, tinygltf::Model& m, const body::Skeleton& s, const std::vector<Eigen::VectorXd>& poses,
+                  const GltfOptions& opt) {
+  if (!(opt.fps > 0)) input_error("glTF export: fps must be positive");
+  const int nb = s.bone_count();
+  const int frames = static_cast<int>(poses.size());
+  std::vector<float> times(frames);
+  for (int k = 0; k < frames; ++k) times[k] = static_cast<float>(k / opt.fps);
+  const int input = bin.accessor(times, 1, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, 0, true);
+  tinygltf::Animation anim;
+  anim.name = "tracked_motion";
+  for (int b = 0; b < nb; ++b) {
+    bool rot = false, trans = false;
+    for (const auto& d : s.bones[b].dofs) (d.type == body::DofType::kRotation ? rot : trans) = true;
+    if (!rot && !trans) continue;
+    std::vector<float> r, t;
+    Eigen::Quaterniond prev(1, 0, 0, 0);
+    for (int k = 0; k < frames; ++k) {
+      Eigen::Vector3d tv;
+      Eigen::Quaterniond q;
+      decompose(local_transform(s, b, poses[k]), s.bones[b].name, tv, q);
+      if (!tv.allFinite() || !q.coeffs().allFinite())
+        input_error("glTF export: pose of frame " + std::to_string(k) + " is not finite at bone '" + s.bones[b].name + "'");
+      if (k > 0 && q.dot(prev) < 0) q.coeffs() = -q.coeffs();  // shortest-path interpolation
+      prev = q;
+      r.insert(r.end(), {static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z()), static_cast<float>(q.w())});
+      t.insert(t.end(), {static_cast<float>(tv.x()), static_cast<float>(tv.y()), static_cast<float>(tv.z())});
     }
-    if (!anim.channels.empty()) m.animations.push_back(anim);
-    else frames = 0;
+    auto channel = [&](const std::vector<float>& out, int comps, int type, const char* path) {
+      tinygltf::AnimationSampler smp;
+      smp.input = input;
+      smp.output = bin.accessor(out, comps, TINYGLTF_COMPONENT_TYPE_FLOAT, type, 0, false);
+      smp.interpolation = "LINEAR";
+      anim.samplers.push_back(smp);
+      tinygltf::AnimationChannel ch;
+      ch.sampler = static_cast<int>(anim.samplers.size()) - 1;
+      ch.target_node = b;
+      ch.target_path = path;
+      anim.channels.push_back(ch);
+    };
+    if (rot) channel(r, 4, TINYGLTF_TYPE_VEC4, "rotation");
+    if (trans) channel(t, 3, TINYGLTF_TYPE_VEC3, "translation");
   }
+  if (anim.channels.empty()) return 0;
+  m.animations.push_back(anim);
+  return frames;
+}
+
+}  // namespace
+
+std::string glb_bytes(const body::SkinnedModel& model, const std::vector<Eigen::VectorXd>& poses,
+                      const texture::UvAtlas& atlas, const cv::Mat& texture_bgr, const GltfOptions& opt, GltfStats* stats) {
+  const bool has_uv = !atlas.uvs.empty();
+  check_export_input(model, poses, atlas, has_uv);
+  const body::Skeleton& s = model.skeleton;
+  const int nb = s.bone_count();
+  const Eigen::Matrix4d C = gltf_from_table();
+  tinygltf::Model m;
+  m.asset.version = "2.0";
+  m.asset.generator = "Turntable Studio";
+  m.buffers.resize(1);
+  BinBuilder bin{m, m.buffers[0].data};
+
+  size_t nv = 0, ntri = 0;
+  tinygltf::Primitive prim = mesh_primitive(bin, model, atlas, has_uv, C.topLeftCorner<3, 3>().cast<float>(), &nv, &ntri);
+  const double png_s = add_material(bin, m, texture_bgr, has_uv, opt);
+  prim.material = 0;
+  tinygltf::Mesh mesh;
+  mesh.name = opt.name;
+  mesh.primitives.push_back(prim);
+  m.meshes.push_back(mesh);
+  add_skeleton(bin, m, s, C, opt.name);
+  const int table_node = nb, mesh_node = nb + 1;
+  const int frames = opt.animation && !poses.empty() ? add_animation(bin, m, s, poses, opt) : 0;
 
   tinygltf::Scene scene;
   scene.name = opt.name;
@@ -339,7 +374,7 @@ std::string glb_bytes(const body::SkinnedModel& model, const std::vector<Eigen::
   if (stats) {
     stats->bytes = out.size();
     stats->vertices = static_cast<int>(nv);
-    stats->triangles = static_cast<int>(tris.size());
+    stats->triangles = static_cast<int>(ntri);
     stats->joints = nb;
     stats->frames = frames;
     stats->png_seconds = png_s;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -114,6 +115,139 @@ class NearestVertex {
   std::unordered_map<long long, std::vector<int>> cells_;
 };
 
+/// The carving field at a point (metres, negative inside): the (outlier_views + 1)-th largest
+/// over the views of (signed pixel distance - tol) at depth / f, the point carried from frame 0
+/// to every frame by the skinning of its nearest model vertex; -1 for a point farther than
+/// max_weight_distance_m from every model vertex (kept). Without `exact`, only its sign: 1 as
+/// soon as enough views see the point outside (the dense sign pass).
+class CarveField {
+ public:
+  static constexpr int kMaxKeep = 16;
+
+  CarveField(const body::SkinnedModel& model, const std::vector<Eigen::VectorXd>& poses, const capture::Capture& cap,
+             const silhouette::SilhouetteSet& sils, const SkinnedCarveOptions& opt)
+      : model_(model), opt_(opt), F_(sils.frames.size()), C_(sils.cameras.size()),
+        keep_(std::clamp(opt.outlier_views + 1, 1, kMaxKeep)) {
+    // Transforms: H_b at frame 0's pose and at every silhouette frame; the views' projectors.
+    const body::Skeleton& skel = model.skeleton;
+    H0_ = body::skinning_transforms(skel, body::forward_kinematics(skel, poses[0]));
+    H_.resize(F_);
+    for (size_t fi = 0; fi < F_; ++fi)
+      H_[fi] = body::skinning_transforms(skel, body::forward_kinematics(skel, poses[static_cast<size_t>(sils.frames[fi])]));
+    proj_.resize(F_ * C_);
+    sil_.resize(F_ * C_);
+    f_eff_.resize(F_ * C_);
+    for (size_t fi = 0; fi < F_; ++fi)
+      for (size_t ci = 0; ci < C_; ++ci) {
+        const int c = sils.cameras[ci], t = sils.frames[fi];
+        const capture::Camera& cam = cap.cameras[static_cast<size_t>(c)];
+        proj_[fi * C_ + ci] = capture::Projector(cam, cap.camera_from_table(c, t));
+        sil_[fi * C_ + ci] = sils.at(c, t).get();
+        f_eff_[fi * C_ + ci] = std::sqrt(proj_[fi * C_ + ci].fx * proj_[fi * C_ + ci].fy);
+      }
+    posed0_ = body::skin_vertices(model.rest.vertices, model.weights, H0_);
+    nearest_.emplace(posed0_, 0.02);
+  }
+
+  double value(const Eigen::Vector3f& X, bool exact) const {
+    const int k = nearest_->find(X, opt_.max_weight_distance_m);
+    if (k < 0) return -1.0;
+    const auto& bones = model_.weights.bone[static_cast<size_t>(k)];
+    const auto& ws = model_.weights.weight[static_cast<size_t>(k)];
+    Eigen::Matrix4d M0 = Eigen::Matrix4d::Zero();
+    for (int i = 0; i < body::kMaxInfluences; ++i)
+      if (bones[i] >= 0) M0 += static_cast<double>(ws[i]) * H0_[static_cast<size_t>(bones[i])];
+    const Eigen::Vector4d rest = M0.inverse() * Eigen::Vector4d(X.x(), X.y(), X.z(), 1.0);
+    double top[kMaxKeep];
+    std::fill(top, top + kMaxKeep, -1e30);
+    int outside = 0;
+    for (size_t fi = 0; fi < F_; ++fi) {
+      Eigen::Vector4d p = Eigen::Vector4d::Zero();
+      for (int i = 0; i < body::kMaxInfluences; ++i)
+        if (bones[i] >= 0) p += static_cast<double>(ws[i]) * (H_[fi][static_cast<size_t>(bones[i])] * rest);
+      const Eigen::Vector3d Xf = p.head<3>();
+      for (size_t ci = 0; ci < C_; ++ci) {
+        const size_t v = fi * C_ + ci;
+        Eigen::Vector2d uv;
+        if (!proj_[v].project(Xf, uv)) continue;
+        const double px = sil_[v]->sample(uv.x(), uv.y()) - opt_.tol_px;
+        if (!exact) {
+          if (px > 0 && ++outside >= keep_) return 1.0;
+          continue;
+        }
+        hull::add_top(top, keep_, px * proj_[v].depth(Xf) / f_eff_[v]);
+      }
+    }
+    return exact ? top[keep_ - 1] : -1.0;
+  }
+
+ private:
+  const body::SkinnedModel& model_;
+  const SkinnedCarveOptions& opt_;
+  size_t F_, C_;
+  int keep_;
+  std::vector<Eigen::Matrix4d> H0_;
+  std::vector<std::vector<Eigen::Matrix4d>> H_;
+  std::vector<capture::Projector> proj_;
+  std::vector<const silhouette::Silhouette*> sil_;
+  std::vector<double> f_eff_;
+  std::vector<geometry::Vec3f> posed0_;
+  std::optional<NearestVertex> nearest_;  // over posed0_
+};
+
+/// Depth of every inside grid point below the hull's surface, in voxels (chamfer distance to
+/// the nearest outside point, 6-neighbour steps), clamped at max_depth + 1.
+std::vector<std::uint8_t> depth_below_surface(const std::vector<std::uint8_t>& inside, const geometry::GridSpec& g,
+                                              int max_depth) {
+  const size_t nxy = static_cast<size_t>(g.nx) * static_cast<size_t>(g.ny), N = nxy * static_cast<size_t>(g.nz);
+  std::vector<std::uint8_t> depth(N, 0);
+  const std::uint8_t cap_depth = static_cast<std::uint8_t>(std::min(max_depth + 1, 255));
+  for (size_t id = 0; id < N; ++id) depth[id] = inside[id] ? cap_depth : 0;
+  const std::int64_t sx = 1, sy = g.nx, sz = static_cast<std::int64_t>(nxy);
+  auto relax = [&](std::int64_t id, std::int64_t nb) {
+    if (depth[static_cast<size_t>(nb)] + 1 < depth[static_cast<size_t>(id)]) depth[static_cast<size_t>(id)] = static_cast<std::uint8_t>(depth[static_cast<size_t>(nb)] + 1);
+  };
+  // Forward and backward raster passes (the grid's border points are outside: two voxels of margin).
+  for (int k = 1; k < g.nz; ++k)
+    for (int j = 1; j < g.ny; ++j)
+      for (int i = 1; i < g.nx; ++i) {
+        const std::int64_t id = g.index(i, j, k);
+        if (!depth[static_cast<size_t>(id)]) continue;
+        relax(id, id - sx), relax(id, id - sy), relax(id, id - sz);
+      }
+  for (int k = g.nz - 2; k >= 0; --k)
+    for (int j = g.ny - 2; j >= 0; --j)
+      for (int i = g.nx - 2; i >= 0; --i) {
+        const std::int64_t id = g.index(i, j, k);
+        if (!depth[static_cast<size_t>(id)]) continue;
+        relax(id, id + sx), relax(id, id + sy), relax(id, id + sz);
+      }
+  return depth;
+}
+
+/// The grid cells with a sign change of `in`, and their corners (sorted, each once).
+void sign_change_cells(const geometry::GridSpec& g, const std::vector<std::uint8_t>& in, std::vector<std::int64_t>& cells,
+                       std::vector<std::int64_t>& corners) {
+  for (int k = 0; k + 1 < g.nz; ++k)
+    for (int j = 0; j + 1 < g.ny; ++j)
+      for (int i = 0; i + 1 < g.nx; ++i) {
+        const std::int64_t id = g.index(i, j, k);
+        std::int64_t c[8];
+        hull::corner_ids(g, id, c);
+        int n_in = 0;
+        for (std::int64_t q : c) n_in += in[static_cast<size_t>(q)];
+        if (n_in > 0 && n_in < 8) cells.push_back(id);
+      }
+  corners.reserve(cells.size() * 2);
+  for (std::int64_t id : cells) {
+    std::int64_t c[8];
+    hull::corner_ids(g, id, c);
+    corners.insert(corners.end(), c, c + 8);
+  }
+  std::sort(corners.begin(), corners.end());
+  corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
+}
+
 }  // namespace
 
 SkinnedCarveResult skinned_carve(const geometry::Mesh& hull, const body::SkinnedModel& model,
@@ -124,8 +258,6 @@ SkinnedCarveResult skinned_carve(const geometry::Mesh& hull, const body::Skinned
   if (poses.size() != cap.frames.size())
     throw std::invalid_argument("skinned_carve: one pose per capture frame expected");
   if (hull.triangles.empty()) input_error("skinned carve: empty hull");
-  const body::Skeleton& skel = model.skeleton;
-  const size_t F = sils.frames.size(), C = sils.cameras.size();
 
   // The grid over the hull's box, two voxels of margin.
   geometry::Box3 box = geometry::bounding_box(hull.vertices);
@@ -134,93 +266,13 @@ SkinnedCarveResult skinned_carve(const geometry::Mesh& hull, const body::Skinned
   const geometry::GridSpec g = hull::grid_over(box, opt.voxel_m);
   const std::vector<std::uint8_t> inside = inside_grid(hull, g);
   ctx.check_stop();
+  const CarveField field(model, poses, cap, sils, opt);
 
-  // Transforms: H_b at frame 0's pose and at every silhouette frame; the views' projectors.
-  const std::vector<Eigen::Matrix4d> H0 = body::skinning_transforms(skel, body::forward_kinematics(skel, poses[0]));
-  std::vector<std::vector<Eigen::Matrix4d>> H(F);
-  for (size_t fi = 0; fi < F; ++fi)
-    H[fi] = body::skinning_transforms(skel, body::forward_kinematics(skel, poses[static_cast<size_t>(sils.frames[fi])]));
-  std::vector<capture::Projector> proj(F * C);
-  std::vector<const silhouette::Silhouette*> sil(F * C);
-  std::vector<double> f_eff(F * C);
-  for (size_t fi = 0; fi < F; ++fi)
-    for (size_t ci = 0; ci < C; ++ci) {
-      const int c = sils.cameras[ci], t = sils.frames[fi];
-      const capture::Camera& cam = cap.cameras[static_cast<size_t>(c)];
-      proj[fi * C + ci] = capture::Projector(cam, cap.camera_from_table(c, t));
-      sil[fi * C + ci] = sils.at(c, t).get();
-      f_eff[fi * C + ci] = std::sqrt(proj[fi * C + ci].fx * proj[fi * C + ci].fy);
-    }
-  const std::vector<geometry::Vec3f> posed0 = body::skin_vertices(model.rest.vertices, model.weights, H0);
-  const NearestVertex nearest(posed0, 0.02);
-
-  // The carving field at a point (metres, negative inside): the (outlier_views + 1)-th largest
-  // over the views of (signed pixel distance - tol) at depth / f; -1 for a point farther than
-  // max_weight_distance_m from every model vertex (kept). Without `exact`, only its sign:
-  // returns 1 as soon as enough views see the point outside (the dense sign pass).
-  constexpr int kMaxKeep = 16;
-  const int keep = std::clamp(opt.outlier_views + 1, 1, kMaxKeep);
-  auto carve_value = [&](const Eigen::Vector3f& X, bool exact) -> double {
-    const int k = nearest.find(X, opt.max_weight_distance_m);
-    if (k < 0) return -1.0;
-    const auto& bones = model.weights.bone[static_cast<size_t>(k)];
-    const auto& ws = model.weights.weight[static_cast<size_t>(k)];
-    Eigen::Matrix4d M0 = Eigen::Matrix4d::Zero();
-    for (int i = 0; i < body::kMaxInfluences; ++i)
-      if (bones[i] >= 0) M0 += static_cast<double>(ws[i]) * H0[static_cast<size_t>(bones[i])];
-    const Eigen::Vector4d rest = M0.inverse() * Eigen::Vector4d(X.x(), X.y(), X.z(), 1.0);
-    double top[kMaxKeep];
-    std::fill(top, top + kMaxKeep, -1e30);
-    int outside = 0;
-    for (size_t fi = 0; fi < F; ++fi) {
-      Eigen::Vector4d p = Eigen::Vector4d::Zero();
-      for (int i = 0; i < body::kMaxInfluences; ++i)
-        if (bones[i] >= 0) p += static_cast<double>(ws[i]) * (H[fi][static_cast<size_t>(bones[i])] * rest);
-      const Eigen::Vector3d Xf = p.head<3>();
-      for (size_t ci = 0; ci < C; ++ci) {
-        const size_t v = fi * C + ci;
-        Eigen::Vector2d uv;
-        if (!proj[v].project(Xf, uv)) continue;
-        const double px = sil[v]->sample(uv.x(), uv.y()) - opt.tol_px;
-        if (!exact) {
-          if (px > 0 && ++outside >= keep) return 1.0;
-          continue;
-        }
-        hull::add_top(top, keep, px * proj[v].depth(Xf) / f_eff[v]);
-      }
-    }
-    return exact ? top[keep - 1] : -1.0;
-  };
-
-  // Depth of every inside grid point below the hull's surface, in voxels (chamfer distance to
-  // the nearest outside point, 6-neighbour steps, clamped): only points up to max_depth_m deep
-  // are tested, the core of the torso cannot stick out of a silhouette.
+  // Only points up to max_depth_m below the hull's surface are tested: the core of the torso
+  // cannot stick out of a silhouette.
   const size_t nxy = static_cast<size_t>(g.nx) * static_cast<size_t>(g.ny), N = nxy * static_cast<size_t>(g.nz);
   const int max_depth = std::max(1, static_cast<int>(std::lround(opt.max_depth_m / opt.voxel_m)));
-  std::vector<std::uint8_t> depth(N, 0);
-  {
-    const std::uint8_t cap_depth = static_cast<std::uint8_t>(std::min(max_depth + 1, 255));
-    for (size_t id = 0; id < N; ++id) depth[id] = inside[id] ? cap_depth : 0;
-    const std::int64_t sx = 1, sy = g.nx, sz = static_cast<std::int64_t>(nxy);
-    auto relax = [&](std::int64_t id, std::int64_t nb) {
-      if (depth[static_cast<size_t>(nb)] + 1 < depth[static_cast<size_t>(id)]) depth[static_cast<size_t>(id)] = static_cast<std::uint8_t>(depth[static_cast<size_t>(nb)] + 1);
-    };
-    // Forward and backward raster passes (the grid's border points are outside: two voxels of margin).
-    for (int k = 1; k < g.nz; ++k)
-      for (int j = 1; j < g.ny; ++j)
-        for (int i = 1; i < g.nx; ++i) {
-          const std::int64_t id = g.index(i, j, k);
-          if (!depth[static_cast<size_t>(id)]) continue;
-          relax(id, id - sx), relax(id, id - sy), relax(id, id - sz);
-        }
-    for (int k = g.nz - 2; k >= 0; --k)
-      for (int j = g.ny - 2; j >= 0; --j)
-        for (int i = g.nx - 2; i >= 0; --i) {
-          const std::int64_t id = g.index(i, j, k);
-          if (!depth[static_cast<size_t>(id)]) continue;
-          relax(id, id + sx), relax(id, id + sy), relax(id, id + sz);
-        }
-  }
+  const std::vector<std::uint8_t> depth = depth_below_surface(inside, g, max_depth);
 
   // Dense sign pass: a grid point is inside when inside the hull and not carved.
   std::vector<std::uint8_t> in(N, 0);
@@ -235,7 +287,7 @@ SkinnedCarveResult skinned_carve(const geometry::Mesh& hull, const body::Skinned
         continue;
       }
       const int i = static_cast<int>(q % static_cast<size_t>(g.nx)), j = static_cast<int>(q / static_cast<size_t>(g.nx));
-      if (carve_value(g.point(i, j, static_cast<int>(k)), false) > 0) {
+      if (field.value(g.point(i, j, static_cast<int>(k)), false) > 0) {
         ++carved_per_slice[k];
         continue;
       }
@@ -250,26 +302,8 @@ SkinnedCarveResult skinned_carve(const geometry::Mesh& hull, const body::Skinned
   }
 
   // Cells with a sign change, and exact values at their corners: max(hull sdf, carving field).
-  std::vector<std::int64_t> cells;
-  for (int k = 0; k + 1 < g.nz; ++k)
-    for (int j = 0; j + 1 < g.ny; ++j)
-      for (int i = 0; i + 1 < g.nx; ++i) {
-        const std::int64_t id = g.index(i, j, k);
-        std::int64_t c[8];
-        hull::corner_ids(g, id, c);
-        int n_in = 0;
-        for (std::int64_t q : c) n_in += in[static_cast<size_t>(q)];
-        if (n_in > 0 && n_in < 8) cells.push_back(id);
-      }
-  std::vector<std::int64_t> ids;
-  ids.reserve(cells.size() * 2);
-  for (std::int64_t id : cells) {
-    std::int64_t c[8];
-    hull::corner_ids(g, id, c);
-    ids.insert(ids.end(), c, c + 8);
-  }
-  std::sort(ids.begin(), ids.end());
-  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  std::vector<std::int64_t> cells, ids;
+  sign_change_cells(g, in, cells, ids);
   const geometry::TriangleTree tree(hull);
   std::vector<float> vals(ids.size());
   tt::parallel_for(0, ids.size(), [&](size_t q) {
@@ -278,7 +312,7 @@ SkinnedCarveResult skinned_carve(const geometry::Mesh& hull, const body::Skinned
     const Eigen::Vector3f X = g.point(i, j, k);
     const float d = tree.distance(X);
     const double hull_sdf = inside[static_cast<size_t>(id)] ? -d : d;
-    double v = std::max(hull_sdf, inside[static_cast<size_t>(id)] ? carve_value(X, true) : -1.0);
+    double v = std::max(hull_sdf, inside[static_cast<size_t>(id)] ? field.value(X, true) : -1.0);
     // The sign must be the dense pass's (the iso-surface cells were chosen from it).
     const bool want_in = in[static_cast<size_t>(id)] != 0;
     if (want_in && v >= 0) v = -1e-6;

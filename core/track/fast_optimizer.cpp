@@ -84,6 +84,60 @@ capture::Camera scaled_camera(const capture::Camera& c, int f) {
   return s;
 }
 
+/// Whether pixel (x, y) of a W x H mask is set (false outside the image).
+struct MaskAt {
+  const cv::Mat& m;
+  int W, H;
+  bool operator()(int x, int y) const { return x >= 0 && y >= 0 && x < W && y < H && m.at<uchar>(y, x) != 0; }
+};
+
+/// Model vertices (their projections) in a uniform grid of `cell`-pixel cells over the rendered
+/// silhouette's box, to find the nearest one to an input contour pixel without a full scan.
+class VertexGrid {
+ public:
+  VertexGrid(const ProjectedMesh& pm, const std::vector<int>& verts, const PixelBox& box, int cell)
+      : pm_(pm), verts_(verts), cell_(cell), gx0_(box.x0 - 1), gy0_(box.y0 - 1), gw_((box.x1 - gx0_) / cell + 2),
+        gh_((box.y1 - gy0_) / cell + 2), grid_(static_cast<size_t>(gw_) * gh_) {
+    for (int i = 0; i < static_cast<int>(verts.size()); ++i) {
+      int cx, cy;
+      cell_of(pm.uv[verts[i]], cx, cy);
+      grid_[static_cast<size_t>(cy) * gw_ + cx].push_back(i);
+    }
+  }
+
+  /// Index (into verts) of the vertex nearest q, the lowest of equals; -1 when there is none.
+  int nearest(const Eigen::Vector2f& q) const {
+    int cx, cy;
+    cell_of(q, cx, cy);
+    int best = -1;
+    double best_d2 = 1e300;
+    for (int ring = 0; ring < std::max(gw_, gh_); ++ring) {
+      for (int yy = cy - ring; yy <= cy + ring; ++yy)
+        for (int xx = cx - ring; xx <= cx + ring; ++xx) {
+          if (std::max(std::abs(yy - cy), std::abs(xx - cx)) != ring || xx < 0 || yy < 0 || xx >= gw_ || yy >= gh_)
+            continue;
+          for (int i : grid_[static_cast<size_t>(yy) * gw_ + xx]) {
+            const double d2 = (pm_.uv[verts_[i]] - q).cast<double>().squaredNorm();
+            if (d2 < best_d2 || (d2 == best_d2 && i < best)) best_d2 = d2, best = i;
+          }
+        }
+      // Any vertex outside the searched rings is farther than ring * cell.
+      if (best >= 0 && std::sqrt(best_d2) <= ring * cell_) break;
+    }
+    return best;
+  }
+
+ private:
+  void cell_of(const Eigen::Vector2f& u, int& cx, int& cy) const {
+    cx = std::clamp(static_cast<int>(std::floor((u.x() - gx0_) / cell_)), 0, gw_ - 1);
+    cy = std::clamp(static_cast<int>(std::floor((u.y() - gy0_) / cell_)), 0, gh_ - 1);
+  }
+  const ProjectedMesh& pm_;
+  const std::vector<int>& verts_;
+  int cell_, gx0_, gy0_, gw_, gh_;
+  std::vector<std::vector<int>> grid_;
+};
+
 LevelImage make_level_image(const cv::Mat& mask8, const capture::Camera& cam, const Eigen::Matrix4d& cft, int f) {
   LevelImage li;
   li.cam = scaled_camera(cam, f);
@@ -295,6 +349,55 @@ class FastSolver {
     });
   }
 
+  /// The model's contour generators in a view (vertices of edges between a front- and a
+  /// back-facing triangle, or of open edges) on the outer boundary of its rendered silhouette
+  /// (a background pixel nearby). flag (one per vertex) and front are scratch.
+  std::vector<int> outline_vertices(const ProjectedMesh& pm, const MaskAt& model_at, std::vector<char>& flag,
+                                    std::vector<char>& front) const {
+    std::fill(flag.begin(), flag.end(), 0);
+    const auto& tris = p_.model().rest.triangles;
+    front.resize(tris.size());
+    for (size_t f = 0; f < tris.size(); ++f) {
+      const auto& a = pm.fixed[tris[f][0]];
+      const auto& b = pm.fixed[tris[f][1]];
+      const auto& cc = pm.fixed[tris[f][2]];
+      const std::int64_t area2 = static_cast<std::int64_t>(b.x() - a.x()) * (cc.y() - a.y()) -
+                                 static_cast<std::int64_t>(b.y() - a.y()) * (cc.x() - a.x());
+      front[f] = area2 < 0;
+    }
+    for (const auto& e : edges_) {
+      if (!pm.ok[e.v0] || !pm.ok[e.v1]) continue;
+      if (e.f1 < 0 || front[e.f0] != front[e.f1]) flag[e.v0] = flag[e.v1] = 1;
+    }
+    std::vector<int> verts;
+    for (size_t v = 0; v < flag.size(); ++v) {
+      if (!flag[v]) continue;
+      const int x = static_cast<int>(std::lround(pm.uv[v].x())), y = static_cast<int>(std::lround(pm.uv[v].y()));
+      bool boundary = false;
+      for (int dy = -1; dy <= 1 && !boundary; ++dy)
+        for (int dx = -1; dx <= 1 && !boundary; ++dx) boundary = !model_at(x + dx, y + dy);
+      if (boundary) verts.push_back(static_cast<int>(v));
+    }
+    return verts;
+  }
+
+  /// The appearance samples of view k at frame t into L: value and d value / dθ, both / g.
+  template <class PixelJacobian>
+  void appearance_samples(int t, int k, const ProjectedMesh& pm, const PixelJacobian& pixel_jacobian, FrameLin& L) const {
+    const auto& vs = photo_verts_[t][static_cast<size_t>(k)];
+    const cv::Mat& img = p_.input().photo[t][k];
+    VecX& val = L.photo_value[static_cast<size_t>(k)];
+    Eigen::MatrixXf& prow = L.photo_row[static_cast<size_t>(k)];
+    val.resize(static_cast<Eigen::Index>(vs.size()));
+    prow.resize(static_cast<Eigen::Index>(vs.size()), p_.dof_count());
+    for (size_t i = 0; i < vs.size(); ++i) {
+      const int v = vs[i];
+      Eigen::Vector2d grad;
+      val[static_cast<Eigen::Index>(i)] = sample(img, pm.uv[v].cast<double>(), grad) / photo_scale_;
+      prow.row(static_cast<Eigen::Index>(i)) = ((grad.transpose() / photo_scale_) * pixel_jacobian(v)).template cast<float>();
+    }
+  }
+
   FrameLin linearise(int t, const VecX& theta) {
     const int D = p_.dof_count();
     const auto& model = p_.model();
@@ -316,7 +419,7 @@ class FastSolver {
       }
     }
     const double huber = o_.huber_px;  // pixels of this level
-    std::vector<char> flag(posed.size()), front;
+    std::vector<char> flag(posed.size()), front;  // outline_vertices' scratch
     if (photo_on_) {
       L.photo_value.resize(static_cast<size_t>(p_.view_count()));
       L.photo_row.resize(static_cast<size_t>(p_.view_count()));
@@ -336,34 +439,8 @@ class FastSolver {
       L.xor_energy += static_cast<double>(xor_count(li.model, li.input)) / area;
       const ProjectedMesh& pm = li.projected;
       const cv::Mat& mm = li.model.mask;
-      const int W = li.cam.width, Hh = li.cam.height;
-      auto model_at = [&](int x, int y) { return x >= 0 && y >= 0 && x < W && y < Hh && mm.at<uchar>(y, x) != 0; };
-      // Contour generators: edges between a front- and a back-facing triangle (or open edges).
-      std::fill(flag.begin(), flag.end(), 0);
-      const auto& tris = model.rest.triangles;
-      front.resize(tris.size());
-      for (size_t f = 0; f < tris.size(); ++f) {
-        const auto& a = pm.fixed[tris[f][0]];
-        const auto& b = pm.fixed[tris[f][1]];
-        const auto& cc = pm.fixed[tris[f][2]];
-        const std::int64_t area2 = static_cast<std::int64_t>(b.x() - a.x()) * (cc.y() - a.y()) -
-                                   static_cast<std::int64_t>(b.y() - a.y()) * (cc.x() - a.x());
-        front[f] = area2 < 0;
-      }
-      for (const auto& e : edges_) {
-        if (!pm.ok[e.v0] || !pm.ok[e.v1]) continue;
-        if (e.f1 < 0 || front[e.f0] != front[e.f1]) flag[e.v0] = flag[e.v1] = 1;
-      }
-      // Keep those on the outer boundary of the rendered silhouette (a background pixel nearby).
-      std::vector<int> verts;
-      for (size_t v = 0; v < posed.size(); ++v) {
-        if (!flag[v]) continue;
-        const int x = static_cast<int>(std::lround(pm.uv[v].x())), y = static_cast<int>(std::lround(pm.uv[v].y()));
-        bool boundary = false;
-        for (int dy = -1; dy <= 1 && !boundary; ++dy)
-          for (int dx = -1; dx <= 1 && !boundary; ++dx) boundary = !model_at(x + dx, y + dy);
-        if (boundary) verts.push_back(static_cast<int>(v));
-      }
+      const MaskAt model_at{mm, li.cam.width, li.cam.height};
+      const std::vector<int> verts = outline_vertices(pm, model_at, flag, front);
       if (verts.empty() && photo_on_) {  // keep the appearance samples' sizes (values stay 0)
         L.photo_value[static_cast<size_t>(k)] = VecX::Zero(static_cast<Eigen::Index>(photo_verts_[t][static_cast<size_t>(k)].size()));
         L.photo_row[static_cast<size_t>(k)] = Eigen::MatrixXf::Zero(static_cast<Eigen::Index>(photo_verts_[t][static_cast<size_t>(k)].size()), D);
@@ -404,39 +481,11 @@ class FastSolver {
       }
       // Input contour pixels and the nearest model contour vertex (a uniform grid of 8-pixel
       // cells over the vertices).
-      const int cell = 8;
-      const int gx0 = li.model.box.x0 - 1, gy0 = li.model.box.y0 - 1;
-      const int gw = (li.model.box.x1 - gx0) / cell + 2, gh = (li.model.box.y1 - gy0) / cell + 2;
-      std::vector<std::vector<int>> grid(static_cast<size_t>(gw) * gh);
-      auto cell_of = [&](const Eigen::Vector2f& u, int& cx, int& cy) {
-        cx = std::clamp(static_cast<int>(std::floor((u.x() - gx0) / cell)), 0, gw - 1);
-        cy = std::clamp(static_cast<int>(std::floor((u.y() - gy0) / cell)), 0, gh - 1);
-      };
-      for (int i = 0; i < N; ++i) {
-        int cx, cy;
-        cell_of(pm.uv[verts[i]], cx, cy);
-        grid[static_cast<size_t>(cy) * gw + cx].push_back(i);
-      }
+      const VertexGrid grid(pm, verts, li.model.box, 8);
       for (const auto& px : li.contour) {
         const bool covered = mm.at<uchar>(px.y(), px.x()) != 0;
         const Eigen::Vector2f q(static_cast<float>(px.x()), static_cast<float>(px.y()));
-        int cx, cy;
-        cell_of(q, cx, cy);
-        int best = -1;
-        double best_d2 = 1e300;
-        for (int ring = 0; ring < std::max(gw, gh); ++ring) {
-          for (int yy = cy - ring; yy <= cy + ring; ++yy)
-            for (int xx = cx - ring; xx <= cx + ring; ++xx) {
-              if (std::max(std::abs(yy - cy), std::abs(xx - cx)) != ring || xx < 0 || yy < 0 || xx >= gw || yy >= gh)
-                continue;
-              for (int i : grid[static_cast<size_t>(yy) * gw + xx]) {
-                const double d2 = (pm.uv[verts[i]] - q).cast<double>().squaredNorm();
-                if (d2 < best_d2 || (d2 == best_d2 && i < best)) best_d2 = d2, best = i;
-              }
-            }
-          // Any vertex outside the searched rings is farther than ring * cell.
-          if (best >= 0 && std::sqrt(best_d2) <= ring * cell) break;
-        }
+        const int best = grid.nearest(q);
         if (best < 0) continue;
         // Signed point-to-line distance along the input boundary's outward normal at x (the
         // model's contour runs parallel to it near convergence): > 0 where the model falls
@@ -452,21 +501,7 @@ class FastSolver {
           push(dn, 1.0, -(dv / dn).transpose() * Ju(best));
         }
       }
-      if (photo_on_) {
-        // Appearance samples of this view: value and d value / dθ, both / g.
-        const auto& vs = photo_verts_[t][static_cast<size_t>(k)];
-        const cv::Mat& img = p_.input().photo[t][k];
-        VecX& val = L.photo_value[static_cast<size_t>(k)];
-        Eigen::MatrixXf& prow = L.photo_row[static_cast<size_t>(k)];
-        val.resize(static_cast<Eigen::Index>(vs.size()));
-        prow.resize(static_cast<Eigen::Index>(vs.size()), D);
-        for (size_t i = 0; i < vs.size(); ++i) {
-          const int v = vs[i];
-          Eigen::Vector2d grad;
-          val[static_cast<Eigen::Index>(i)] = sample(img, pm.uv[v].cast<double>(), grad) / photo_scale_;
-          prow.row(static_cast<Eigen::Index>(i)) = ((grad.transpose() / photo_scale_) * pixel_jacobian(v)).cast<float>();
-        }
-      }
+      if (photo_on_) appearance_samples(t, k, pm, pixel_jacobian, L);
       const double c = factor_ / area;
       // Rows scaled by sqrt(w): A += c R^T W R as a symmetric rank update (half the products of
       // the general one), g += c R^T W r.
