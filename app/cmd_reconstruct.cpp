@@ -1,10 +1,14 @@
-// turntable reconstruct CAPTURE --out DIR: the whole method, headless.
+// turntable reconstruct CAPTURE|PROJECT: the whole method, headless (or, with --plan, which
+// of its stages a run would reuse and which it would run).
+#include <cstdio>
 #include <iostream>
 #include <map>
+#include <string>
 
 #include "app/command.hpp"
 #include "core/pipeline/reconstruct.hpp"
 #include "core/pipeline/settings.hpp"
+#include "core/pipeline/stage_plan.hpp"
 #include "core/util/error.hpp"
 
 namespace {
@@ -14,7 +18,7 @@ struct Args {
   std::string capture, out, skeleton, stage;
   std::map<std::string, std::string> values;  // settings given as options (by setting name)
   std::map<std::string, bool> flags;          // settings given as flags
-  bool no_texture = false, no_reuse = false, json = false, quiet = false;
+  bool no_texture = false, no_reuse = false, json = false, quiet = false, plan = false;
 };
 
 /// One option or flag per setting of the table (settings.hpp), with its help, range and default.
@@ -50,12 +54,35 @@ pl::ProjectSettings settings_of(const CLI::App& sub, const Args& a, pl::ProjectS
   return s;
 }
 
+/// --plan: one line a stage (what a run would do with it, and why), then the stages that would run.
+int print_plan(const pl::Project& project, const pl::ReconstructOptions& o, bool as_json, bool quiet) {
+  const auto plan = pl::plan_reconstruct(project, o, tt::app::cli_job(quiet));
+  tt::app::end_progress();
+  const nlohmann::json j = pl::plan_json(project, plan);
+  if (as_json) {
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::cout << "project " << project.root.string() << (pl::is_project_dir(project.root) ? "" : " (not made yet)") << "\n";
+  for (const auto& s : plan) {
+    char line[64];
+    std::snprintf(line, sizeof line, "  %-7s %-13s", pl::action_name(s.action), s.stage.c_str());
+    std::string text = line + (s.reason.empty() ? "" : "  " + s.reason);
+    text.erase(text.find_last_not_of(' ') + 1);
+    std::cout << text << "\n";
+  }
+  std::cout << j["reuse"].size() << " stage(s) reused, " << j["run"].size() << " would run:";
+  for (const auto& n : j["run"]) std::cout << " " << n.get<std::string>();
+  std::cout << "\n";
+  return 0;
+}
+
 tt::app::Registrar reg(
     "reconstruct", "Run the whole method on a capture: initial hull, skeleton fit, skinning, tracking and refinement iterations, texture, glTF; report.json",
     [](CLI::App& sub) -> tt::app::RunFn {
       auto a = std::make_shared<Args>();
-      sub.add_option("capture", a->capture, "Capture folder")->required();
-      sub.add_option("--out", a->out, "Project folder (default: <capture>.project next to the capture); an existing project keeps its settings except those given here");
+      sub.add_option("capture", a->capture, "Capture folder, or a project folder (its capture)")->required();
+      sub.add_option("--out", a->out, "Project folder (default: <capture>.project next to the capture, or the project given); an existing project keeps its settings except those given here");
       sub.add_option("--skeleton", a->skeleton, "A placed skeleton (skeleton.json as the studio saves it) instead of the automatic fit");
       add_setting_options(sub, *a);
       sub.add_option("--stage", a->stage,
@@ -64,12 +91,21 @@ tt::app::Registrar reg(
                      "refine_K (K = 1..iterations) final texture evaluate");
       sub.add_flag("--no-texture", a->no_texture, "Skip texture baking and glTF export");
       sub.add_flag("--no-reuse", a->no_reuse, "Recompute every stage even when its inputs are unchanged");
-      sub.add_flag("--json", a->json, "Print report.json on standard output");
+      sub.add_flag("--plan", a->plan,
+                   "Run nothing and write nothing: print which stages a run with these options would reuse and "
+                   "which it would run, and why (each stage's key against steps.json)");
+      sub.add_flag("--json", a->json, "Print report.json (with --plan: the plan) on standard output");
       sub.add_flag("-q,--quiet", a->quiet, "No progress output");
       return [a, &sub] {
-        const auto dir = a->out.empty() ? pl::default_project_dir(a->capture) : std::filesystem::path(a->out);
+        namespace fs = std::filesystem;
+        // A project folder given in the capture's place stands for its capture and itself.
+        const bool given_project = pl::is_project_dir(a->capture);
+        const fs::path capture = given_project ? pl::open_project(a->capture).capture : fs::path(a->capture);
+        const fs::path dir = !a->out.empty() ? fs::path(a->out) : given_project ? fs::path(a->capture) : pl::default_project_dir(capture);
         const pl::ProjectSettings s = settings_of(sub, *a, pl::is_project_dir(dir) ? pl::open_project(dir).settings : pl::ProjectSettings{});
-        const auto project = tt::pipeline::create_project(dir, a->capture, s);
+        // The plan writes nothing, not even project.json.
+        const auto project = a->plan ? pl::Project{fs::absolute(dir), fs::weakly_canonical(fs::absolute(capture)), s}
+                                     : pl::create_project(dir, capture, s);
         tt::pipeline::ReconstructOptions o;
         o.settings = s;
         if (!a->skeleton.empty()) o.skeleton_file = a->skeleton;
@@ -79,6 +115,7 @@ tt::app::Registrar reg(
           o.until = a->stage;
           o.force = {a->stage};
         }
+        if (a->plan) return print_plan(project, o, a->json, a->quiet);
         const auto report = tt::pipeline::reconstruct(project, o, tt::app::cli_job(a->quiet));
         tt::app::end_progress();
         if (a->json || report.contains("stage")) {

@@ -146,13 +146,13 @@ void restart_outliers(RunState& r, track::TrackResult& tr, double photo_w) {
 
 void stage_final(RunState& r) {
   const auto t0 = Clock::now();
-  const fs::path fin = r.project.path("final");
+  const StageSpec spec = r.spec("final");
+  const fs::path &poses_file = spec.outputs.at(0), &energy_file = spec.outputs.at(1), fin = poses_file.parent_path();
   if (r.S.iterations > 0) {
-    const std::string last = "refine_" + std::to_string(r.S.iterations);
-    r.stage("final", "final", {}, {last}, {fin / "poses.json", fin / "energy.json", fin / "rest.ply", fin / "weights.json"}, [&] {
-      r.poses = load_poses(fin / "poses.json", r.placed.skeleton);
+    r.stage("final", [&] {
+      r.poses = load_poses(poses_file, r.placed.skeleton);
       r.model = load_skinned_model(fin);
-      const json fe = read_json(fin / "energy.json");
+      const json fe = read_json(energy_file);
       r.final_energy = fe.at("after_track");
       r.sil_per_frame = fe.value("sil_per_frame", std::vector<double>{});
       r.fit_cycles = fe.value("silhouette_fit", json::array());
@@ -168,10 +168,10 @@ void stage_final(RunState& r) {
       r.final_energy = terms_json(tr.final);
       r.sil_per_frame = tr.final_sil_per_frame;
       save_skinned_model(fin, r.model);
-      save_poses(fin / "poses.json", r.model.skeleton, r.poses);
-      write_json_atomic(fin / "energy.json", {{"initial", terms_json(tr.initial)}, {"after_track", r.final_energy},
-                                              {"sil_per_frame", r.sil_per_frame}, {"silhouette_fit", r.fit_cycles},
-                                              {"restarts", r.restarts}, {"appearance", r.appearance}});
+      save_poses(poses_file, r.model.skeleton, r.poses);
+      write_json_atomic(energy_file, {{"initial", terms_json(tr.initial)}, {"after_track", r.final_energy},
+                                      {"sil_per_frame", r.sil_per_frame}, {"silhouette_fit", r.fit_cycles},
+                                      {"restarts", r.restarts}, {"appearance", r.appearance}});
     });
     r.snapshot("track", r.S.iterations + 1);
   } else {
@@ -179,7 +179,7 @@ void stage_final(RunState& r) {
   }
   r.timing["final_track"] = since(t0);
   save_skinned_model(fin, r.model);
-  save_poses(fin / "poses.json", r.model.skeleton, r.poses);
+  save_poses(poses_file, r.model.skeleton, r.poses);
   geometry::write_ply(r.project.path("model.ply"), body::pose_mesh(r.model, r.poses[0]));
 }
 
@@ -189,7 +189,7 @@ void stage_texture(RunState& r) {
     r.timing["export"] = 0.0;
     return;
   }
-  r.stage("texture", "texture", {}, {"final"}, {r.project.path("model.glb")}, [&] {
+  r.stage("texture", [&] {
     r.timing["texture"] = 0.0;
     r.timing["export"] = 0.0;
   }, [&] {

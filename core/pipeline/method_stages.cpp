@@ -134,16 +134,13 @@ void RunState::snapshot(const std::string& phase, int iteration) const {
                  std::make_shared<const std::vector<Eigen::VectorXd>>(poses)});
 }
 
-void RunState::stage(const std::string& name, const std::string& kind, const json& opts,
-                     const std::vector<std::string>& inputs, const std::vector<fs::path>& outputs,
-                     const std::function<void()>& load, const std::function<void()>& compute) {
+StageSpec RunState::spec(const std::string& name) const { return stage_spec(project, S, name, moved); }
+
+void RunState::stage(const std::string& name, const std::function<void()>& load, const std::function<void()>& compute) {
   ctx.check_stop();
-  std::vector<std::string> in;
-  for (const auto& i : inputs) in.push_back(keys.at(i));
-  json o = stage_settings(S, kind);
-  if (opts.is_object()) o.update(opts);
-  const std::string key = stage_key(kind, o, in);
-  if (log.fresh(name, key, outputs)) {
+  const StageSpec sp = spec(name);
+  const std::string key = spec_key(sp, S, keys);
+  if (log.fresh(name, key, sp.outputs)) {
     load();
   } else {
     compute();
@@ -183,24 +180,20 @@ body::SkinnedModel skin_posed_hull(const RunState& r, const geometry::Mesh& pose
 void stage_silhouettes(RunState& r) {
   const auto t0 = Clock::now();
   r.ctx.report(0.0, "segment", "silhouettes");
-  std::vector<int> frames(static_cast<size_t>(r.T));
-  for (int t = 0; t < r.T; ++t) frames[static_cast<size_t>(t)] = t;
-  r.sils = silhouette::load_silhouettes(r.cap, r.recon, frames, 0.f, {}, r.ctx);
   // Input sanity (input_sanity.hpp): a camera whose silhouettes fill the image is left out, and
   // the key says so, so that results made with it are not reused.
-  const silhouette::InputFindings found = silhouette::check_silhouette_set(r.cap, r.sils);
+  CheckedSilhouettes c = checked_silhouettes(r.project, r.cap, r.ctx);
+  r.sils = std::move(c.sils);
   r.recon = r.sils.cameras;
-  r.report["warnings"] = found.warnings;
-  std::string key_text = read_file(r.project.capture / "capture.json");
-  for (int c : found.excluded) key_text += "\nexcluded camera " + r.cap.cameras[static_cast<size_t>(c)].name;
-  r.keys["silhouettes"] = hash_text(key_text);
+  r.report["warnings"] = c.found.warnings;
+  r.keys["silhouettes"] = c.key;
   r.timing["segment"] = since(t0);
 }
 
 void stage_sfs(RunState& r) {
   const auto t0 = Clock::now();
-  const fs::path out = r.project.path("sfs_hull.ply");
-  r.stage("sfs", "sfs", {}, {"silhouettes"}, {out}, [&] { r.sfs = geometry::read_ply(out); }, [&] {
+  const fs::path out = r.spec("sfs").outputs.at(0);
+  r.stage("sfs", [&] { r.sfs = geometry::read_ply(out); }, [&] {
     r.sfs = hull::extract({hull::capture_piece(r.cap, r.sils)}, r.hopt, r.ctx);
     geometry::write_ply(out, r.sfs);
   });
@@ -209,8 +202,9 @@ void stage_sfs(RunState& r) {
 
 void stage_initial_hull(RunState& r) {
   const auto t0 = Clock::now();
-  const fs::path ply = r.project.path("initial_hull.ply"), info = r.project.path("initial_hull.json");
-  r.stage("initial_hull", "initial_hull", {}, {"silhouettes"}, {ply, info}, [&] { r.initial = geometry::read_ply(ply); }, [&] {
+  const StageSpec spec = r.spec("initial_hull");
+  const fs::path ply = spec.outputs.at(0), info = spec.outputs.at(1);
+  r.stage("initial_hull", [&] { r.initial = geometry::read_ply(ply); }, [&] {
     // The widest window of frames (360, 180, 90 degrees of table rotation, down to
     // init_span_deg) whose rigid hull still explains the window's own silhouettes (covers >=
     // init_coverage of their pixels): every frame for a still subject (the paper's choice),
@@ -246,26 +240,20 @@ void stage_initial_hull(RunState& r) {
   r.report["initial_hull"] = read_json(info);
   // Motion compensation is needed where the rigid hull of the widest window (every frame) did
   // not explain the silhouettes; only then do early refinements carve with grown silhouettes.
-  const json& tried0 = r.report["initial_hull"]["tried"];
-  r.moved = !tried0.empty() && tried0[0].value("coverage", 1.0) < r.S.init_coverage;
+  r.moved = subject_moved(r.report["initial_hull"], r.S.init_coverage);
   r.report["initial_hull"]["subject_moved"] = r.moved;
 }
 
 void stage_fit(RunState& r) {
   const auto t0 = Clock::now();
-  const fs::path file = r.project.path("skeleton.json");
+  const fs::path file = r.spec("fit").outputs.at(0);
   // The operator's placement (given now, or saved in the project earlier) replaces the fit.
-  if (r.options.skeleton_file) {
-    r.placed = load_placed_skeleton(*r.options.skeleton_file);
-    r.placed.source = "edited";
-    save_placed_skeleton(file, r.placed);
-  } else if (fs::exists(file) && load_placed_skeleton(file).source == "edited") {
-    r.placed = load_placed_skeleton(file);
-  }
-  if (r.placed.source == "edited") {
-    r.keys["fit"] = hash_text(read_file(file));
+  if (const auto op = operator_skeleton(r.project, r.options)) {
+    r.placed = op->placed;
+    if (r.options.skeleton_file) write_file_atomic(file, op->text);
+    r.keys["fit"] = hash_text(op->text);
   } else {
-    r.stage("fit", "fit", {}, {"initial_hull"}, {file}, [&] { r.placed = load_placed_skeleton(file); }, [&] {
+    r.stage("fit", [&] { r.placed = load_placed_skeleton(file); }, [&] {
       r.ctx.report(0.0, "fit", "automatic skeleton guess + IK");
       const body::FitResult fit = body::fit_skeleton(body::default_skeleton(), r.initial);
       r.placed = PlacedSkeleton{fit.skeleton, fit.theta, "auto"};
@@ -278,14 +266,13 @@ void stage_fit(RunState& r) {
 
 void stage_skin(RunState& r) {
   const auto t0 = Clock::now();
-  const fs::path dir = r.project.iteration_dir(0);
-  r.stage("skin", "skin", {}, {"fit", "initial_hull"}, {dir / "rest.ply", dir / "weights.json"},
-          [&] { r.model = load_skinned_model(dir); }, [&] {
-            json warn;
-            r.model = skin_posed_hull(r, r.initial, r.placed.pose, &warn);
-            save_skinned_model(dir, r.model);
-            r.report["skin_report"] = warn;
-          });
+  const fs::path dir = r.spec("skin").outputs.at(0).parent_path();
+  r.stage("skin", [&] { r.model = load_skinned_model(dir); }, [&] {
+    json warn;
+    r.model = skin_posed_hull(r, r.initial, r.placed.pose, &warn);
+    save_skinned_model(dir, r.model);
+    r.report["skin_report"] = warn;
+  });
   r.timing["skin"] = since(t0);
   r.poses.assign(static_cast<size_t>(r.T), r.placed.pose);
   r.skinned_at = r.placed.pose;
@@ -300,15 +287,16 @@ void stage_skin(RunState& r) {
 }
 
 void stage_track(RunState& r, int k) {
-  const fs::path dir = r.project.iteration_dir(k);
+  const std::string name = iter_name("track", k);
+  const StageSpec spec = r.spec(name);
+  const fs::path &poses_file = spec.outputs.at(0), &energy_file = spec.outputs.at(1);
   // The first tracking is of the initial hull (of silhouettes grown by grow_px): against
   // silhouettes grown as much (ProjectSettings::first_track_grown), or the exact ones.
   const bool grown_pass = k == 1 && r.S.first_track_grown && r.S.grow_px > 0;
-  const std::string name = iter_name("track", k), before = k == 1 ? "skin" : iter_name("refine", k - 1);
   json& timing = r.iteration_timing.emplace_back(json::object());
-  r.stage(name, "track", {{"iteration", k}}, {before, "silhouettes"}, {dir / "poses.json", dir / "energy.json"}, [&] {
-    r.poses = load_poses(dir / "poses.json", r.placed.skeleton);
-    const json e = read_json(dir / "energy.json");
+  r.stage(name, [&] {
+    r.poses = load_poses(poses_file, r.placed.skeleton);
+    const json e = read_json(energy_file);
     if (k == 1) r.initial_energy_cached = e.at("initial");
     timing = e.at("timing");
   }, [&] {
@@ -344,22 +332,22 @@ void stage_track(RunState& r, int k) {
     json curve = json::array();
     for (const auto& c : tr.curve)
       curve.push_back({{"iteration", c.iteration}, {"level", c.level_factor}, {"seconds", c.seconds}, {"energy", terms_json(c.energy)}});
-    save_poses(dir / "poses.json", r.placed.skeleton, r.poses);
-    write_json_atomic(dir / "energy.json", {{"initial", terms_json(k == 1 && r.initial_energy ? *r.initial_energy : tr.initial)},
+    save_poses(poses_file, r.placed.skeleton, r.poses);
+    write_json_atomic(energy_file, {{"initial", terms_json(k == 1 && r.initial_energy ? *r.initial_energy : tr.initial)},
                                             {"after_track", terms_json(tr.final)}, {"timing", timing}, {"curve", curve}});
   });
-  r.per_iteration.push_back(read_json(dir / "energy.json").at("after_track"));
+  r.per_iteration.push_back(read_json(energy_file).at("after_track"));
   r.snapshot("track", k);
 }
 
 void stage_refine(RunState& r, int k) {
-  const fs::path dir = r.project.iteration_dir(k);
+  const std::string name = iter_name("refine", k);
+  const fs::path info = r.spec(name).outputs.at(2), dir = info.parent_path();
   json& timing = r.iteration_timing.at(static_cast<size_t>(k - 1));
-  r.stage(iter_name("refine", k), "refine", {{"iteration", k}, {"subject_moved", r.moved}}, {iter_name("track", k)},
-          {dir / "rest.ply", dir / "weights.json", dir / "refine.json"}, [&] {
-            r.model = load_skinned_model(dir);
-            timing.update(read_json(dir / "refine.json"));
-          }, [&] {
+  r.stage(name, [&] {
+    r.model = load_skinned_model(dir);
+    timing.update(read_json(info));
+  }, [&] {
     // Refine: union of per-bone hulls in each bone's frame (Eq. 7), meshed at frame 0.
     const auto t0 = Clock::now();
     json out = json::object();
@@ -407,7 +395,7 @@ void stage_refine(RunState& r, int k) {
     out["refine"] = since(t0);
     geometry::write_ply(dir / "mesh.ply", refined);
     save_skinned_model(dir, r.model);
-    write_json_atomic(dir / "refine.json", out);
+    write_json_atomic(info, out);
     timing.update(out);
   });
   r.skinned_at = r.poses.at(0);

@@ -26,6 +26,7 @@
 #include "core/hull/visual_hull.hpp"
 #include "core/pipeline/reconstruct.hpp"
 #include "core/pipeline/stage_log.hpp"
+#include "core/pipeline/stage_plan.hpp"
 #include "core/refine/silhouette_fit.hpp"
 #include "core/silhouette/capture_silhouettes.hpp"
 #include "core/track/tracker.hpp"
@@ -67,11 +68,11 @@ struct RunState {
   /// The silhouettes grown by grow_px (initial hull, first tracking), made on first use.
   const silhouette::SilhouetteSet& grown();
   void snapshot(const std::string& phase, int iteration) const;
-  /// Runs a stage: when its key (kind, options, the keys of the stages named in inputs) is
-  /// recorded and its outputs exist, load(); else compute() and record the key.
-  void stage(const std::string& name, const std::string& kind, const nlohmann::json& options,
-             const std::vector<std::string>& inputs, const std::vector<std::filesystem::path>& outputs,
-             const std::function<void()>& load, const std::function<void()>& compute);
+  /// The spec of a keyed stage of this run (stage_plan.hpp): its key's parts and its outputs.
+  StageSpec spec(const std::string& name) const;
+  /// Runs a keyed stage: when its key (spec(name)) is recorded and its outputs exist, load();
+  /// else compute() and record the key.
+  void stage(const std::string& name, const std::function<void()>& load, const std::function<void()>& compute);
 
  private:
   std::optional<silhouette::SilhouetteSet> grown_;

@@ -56,11 +56,14 @@ Project open_project(const fs::path& root) {
   return p;
 }
 
-void save_placed_skeleton(const fs::path& file, const PlacedSkeleton& s) {
-  write_json_atomic(file, {{"skeleton", body::skeleton_to_json(s.skeleton)},
-                           {"pose", body::pose_to_json(s.skeleton, s.pose)},
-                           {"source", s.source}});
+std::string placed_skeleton_text(const PlacedSkeleton& s) {
+  const json j = {{"skeleton", body::skeleton_to_json(s.skeleton)},
+                  {"pose", body::pose_to_json(s.skeleton, s.pose)},
+                  {"source", s.source}};
+  return j.dump(2) + "\n";  // as write_json_atomic writes it
 }
+
+void save_placed_skeleton(const fs::path& file, const PlacedSkeleton& s) { write_file_atomic(file, placed_skeleton_text(s)); }
 
 PlacedSkeleton load_placed_skeleton(const fs::path& file) {
   const json j = read_json(file);

@@ -80,6 +80,8 @@ struct PlacedSkeleton {
   std::string source = "auto";  // auto | edited
 };
 void save_placed_skeleton(const fs::path& file, const PlacedSkeleton& s);
+/// The text save_placed_skeleton writes.
+std::string placed_skeleton_text(const PlacedSkeleton& s);
 PlacedSkeleton load_placed_skeleton(const fs::path& file);
 
 /// A skinned model saved as rest.ply + weights.json + skeleton.json in a folder.

@@ -6,8 +6,8 @@
 
 #include "core/pipeline/method_stages.hpp"
 #include "core/pipeline/settings.hpp"
+#include "core/pipeline/stage_plan.hpp"
 #include "core/pipeline/stages.hpp"
-#include "core/util/error.hpp"
 #include "core/util/file_io.hpp"
 
 namespace tt::pipeline {
@@ -60,15 +60,7 @@ std::vector<std::string> stages_reading(const ProjectSettings& s, const std::str
 json reconstruct(const Project& project, const ReconstructOptions& options, const JobContext& ctx,
                  const SnapshotFn& on_snapshot) {
   const auto t0 = std::chrono::steady_clock::now();
-  validate_settings(options.settings, project.path("project.json").string());
-  const std::vector<std::string> names = stage_names(options.settings);
-  for (const auto& n : options.force)
-    if (std::find(names.begin(), names.end(), n) == names.end()) input_error("no stage named \"" + n + "\"");
-  if (!options.until.empty() && std::find(names.begin(), names.end(), options.until) == names.end()) {
-    std::string list;
-    for (const auto& n : names) list += " " + n;
-    input_error("no stage named \"" + options.until + "\" (the stages:" + list + ")");
-  }
+  check_reconstruct_options(project, options);
   RunState r(project, options, ctx, on_snapshot);
   r.report["capture"] = project.capture.string();
   r.report["settings"] = settings_to_json(r.S);

@@ -1,6 +1,6 @@
 // The stages of reconstruct(), in-process on a small synthetic capture: a rerun reuses every
 // stage, a changed setting reruns exactly the stages that read it and those downstream of them,
-// a stage runs alone.
+// a stage runs alone, and the dry run (plan_reconstruct) says beforehand what a run will rerun.
 #include <algorithm>
 #include <functional>
 #include <memory>
@@ -10,8 +10,10 @@
 
 #include "core/pipeline/reconstruct.hpp"
 #include "core/pipeline/settings.hpp"
+#include "core/pipeline/stage_plan.hpp"
 #include "core/synth/synth.hpp"
 #include "core/util/error.hpp"
+#include "core/util/file_io.hpp"
 #include "tests/test_support.hpp"
 
 namespace pl = tt::pipeline;
@@ -71,6 +73,34 @@ class StageRuns : public ::testing::Test {
     return out;
   }
 
+  /// The project as the command line reopens it (project.json's settings), without a texture.
+  static pl::ReconstructOptions reopened(const pl::Project& p) {
+    pl::ReconstructOptions o;
+    o.settings = p.settings;
+    o.texture = false;
+    return o;
+  }
+  /// The stages the dry run says a run of the reopened project would run.
+  static std::set<std::string> planned(const std::string& project, const std::string& until = {}) {
+    const pl::Project p = pl::open_project(dir_->path() / project);
+    pl::ReconstructOptions o = reopened(p);
+    if (!until.empty()) {
+      o.until = until;
+      o.force = {until};
+    }
+    std::set<std::string> out;
+    for (const auto& st : pl::plan_reconstruct(p, o))
+      if (st.action == pl::StagePlan::Action::kRun) out.insert(st.stage);
+    return out;
+  }
+  /// Edits one setting in project.json by hand.
+  static void edit_project_json(const std::string& project, const std::string& setting, const json& value) {
+    const auto file = dir_->path() / project / "project.json";
+    json j = tt::read_json(file);
+    j["settings"][setting] = value;
+    tt::write_json_atomic(file, j);
+  }
+
   static std::unique_ptr<tt::test::TempDir> dir_;
 };
 std::unique_ptr<tt::test::TempDir> StageRuns::dir_;
@@ -120,8 +150,52 @@ TEST_F(StageRuns, TheIterationCountIsInEveryRefinementsKey) {
   EXPECT_EQ(r.count("final"), 1u);
 }
 
+// The dry run computes every key as the run would and runs nothing: after project.json is
+// edited by hand (or an output removed, or the skeleton edited), it names exactly the stages the
+// next run of the reopened project reruns.
+TEST_F(StageRuns, TheDryRunSaysWhatTheNextRunReruns) {
+  pl::create_project(dir_->path() / "dry", capture(), base());
+  EXPECT_EQ(planned("dry").size(), 7u);  // nothing ran yet: every keyed stage would run
+  run("dry", base());
+  EXPECT_TRUE(planned("dry").empty());
+  const auto rerun = [&] {
+    const pl::Project p = pl::open_project(dir_->path() / "dry");
+    return ran(pl::reconstruct(p, reopened(p), {}));
+  };
+  struct Edit {
+    const char* what;
+    std::function<void()> apply;
+    std::set<std::string> expected;
+  };
+  const std::vector<Edit> edits = {
+      {"outlier_views", [] { edit_project_json("dry", "outlier_views", 1); }, {"refine_1", "final"}},
+      {"photo_weight", [] { edit_project_json("dry", "photo_weight", 0.0); }, {"final"}},
+      {"an output removed", [] { tt::test::fs::remove(dir_->path() / "dry/iter_01/refine.json"); }, {"refine_1"}},
+      {"the skeleton edited", [] {
+         const auto file = dir_->path() / "dry/skeleton.json";
+         pl::PlacedSkeleton placed = pl::load_placed_skeleton(file);
+         placed.pose[0] += 0.01;
+         placed.source = "edited";
+         pl::save_placed_skeleton(file, placed);
+       }, {"skin", "track_1", "refine_1", "final"}},
+  };
+  for (const auto& e : edits) {
+    e.apply();
+    const std::set<std::string> want = planned("dry");
+    EXPECT_EQ(want, e.expected) << e.what;
+    EXPECT_EQ(rerun(), want) << e.what;
+    EXPECT_TRUE(planned("dry").empty()) << e.what << ": after the run";
+  }
+  // The plan writes nothing.
+  const auto before = tt::read_file(dir_->path() / "dry/steps.json");
+  edit_project_json("dry", "outlier_views", 2);
+  planned("dry");
+  EXPECT_EQ(tt::read_file(dir_->path() / "dry/steps.json"), before);
+}
+
 TEST_F(StageRuns, AStageRunsAlone) {
   run("alone", base());
+  EXPECT_EQ(planned("alone", "skin"), std::set<std::string>({"skin"}));
   const json r = run("alone", base(), "skin");
   EXPECT_EQ(r["stage"], "skin");
   EXPECT_EQ(ran(r), std::set<std::string>({"skin"}));
