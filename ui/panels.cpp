@@ -9,6 +9,7 @@
 #include "core/geometry/ply_io.hpp"
 #include "core/pipeline/reconstruct.hpp"
 #include "core/pipeline/settings.hpp"
+#include "core/pipeline/stage_plan.hpp"
 #include "core/util/error.hpp"
 #include "ui/report_series.hpp"
 #include "ui/studio.hpp"
@@ -189,15 +190,35 @@ bool Studio::set_setting(const std::string& name, const std::string& value) {
   }
   if (pipeline::settings_to_json(s) == pipeline::settings_to_json(project_->settings)) return true;
   *project_ = pipeline::create_project(project_->root, project_->capture, s);  // rewrites project.json
-  // Every stage that reads the setting, and all downstream of it, is stale; so is the full loop.
-  for (const auto& stage : pipeline::stages_reading(s, name)) settings_stale_.insert(step_of_stage(stage));
-  settings_stale_.insert("loop");
   message("setting " + name + " = " + pipeline::settings_to_json(s)[name].dump() + " saved in project.json");
+  // The stages that read the setting, and all downstream of them, are stale now (unless the
+  // value is back to the one they ran with).
+  refresh_plan_stale();
   return true;
 }
 
+void Studio::refresh_plan_stale() {
+  plan_stale_.clear();
+  if (!project_ || !cap_) return;
+  try {
+    if (silhouettes_key_.empty()) silhouettes_key_ = pipeline::checked_silhouettes(*project_, *cap_, {}).key;
+    const auto plan = pipeline::plan_reconstruct(*project_, loop_options(*project_), {}, &silhouettes_key_);
+    bool any = false;
+    for (const auto& st : plan)
+      if (st.action == pipeline::StagePlan::Action::kRun) {
+        plan_stale_.insert(step_of_stage(st.stage));
+        any = true;
+      }
+    // The report is made by the evaluation of a whole run: stale when anything before it is.
+    if (any || !std::filesystem::exists(project_->path("report.json"))) plan_stale_.insert("evaluate");
+    if (any) plan_stale_.insert("loop");
+  } catch (const std::exception& e) {
+    message(std::string("cannot tell which steps are stale: ") + e.what());
+  }
+}
+
 std::set<std::string> Studio::stale_steps() const {
-  std::set<std::string> out = settings_stale_;
+  std::set<std::string> out = plan_stale_;
   for (const auto& step : studio_steps()) {
     const auto it = step_skeleton_version_.find(step.name);
     if (step.uses_skeleton && it != step_skeleton_version_.end() && it->second != committed_edits_) out.insert(step.name);
@@ -278,7 +299,7 @@ void Studio::draw_jobs_panel() {
     }
     if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
       ImGui::SetTooltip("%s%s%s\n(right click: its settings)", step.label.c_str(), available ? "" : "\n",
-                        available ? (stale ? "\nstale: the skeleton or a setting it reads changed since it ran" : "")
+                        available ? (stale ? "\nstale: a run would redo it (never ran, or a setting it reads, an input or the skeleton changed since)" : "")
                                   : step.missing.c_str());
     ++col;
   }

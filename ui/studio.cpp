@@ -212,6 +212,7 @@ bool Studio::open(const fs::path& path_in) {
     recent_.add(path);
     std::snprintf(export_path_, sizeof export_path_, "%s", proj->path("model.glb").c_str());
     message("opened " + proj->root.string() + " (capture " + cap_->root.string() + ")");
+    refresh_plan_stale();
     return true;
   } catch (const std::exception& e) {
     std::error_code ec;
@@ -230,7 +231,8 @@ void Studio::reset_panels() {
   poses_seen_ = model_seen_ = skeleton_seen_ = written_seen_ = 0;
   live_poses_.reset();
   step_skeleton_version_.clear();
-  settings_stale_.clear();
+  plan_stale_.clear();
+  silhouettes_key_.clear();
   committed_edits_ = 0;
   selected_bone_ = -1;
   drag_ = Drag{};
@@ -292,10 +294,11 @@ void Studio::take_snapshots() {
       else message("job " + st.name + " " + job_state_name(st.state) + " after " + seconds_text(st.elapsed_s));
       if (st.state == JobState::kDone) {
         step_skeleton_version_[st.name] = committed_edits_;
-        if (st.name == "loop") settings_stale_.clear();
-        else settings_stale_.erase(st.name);
       }
-      if (job_out_ && job_out_->project_changed) reload_outputs();
+      if (job_out_ && job_out_->project_changed) {
+        reload_outputs();
+        refresh_plan_stale();
+      }
     }
     last_job_state_ = st.state;
   }

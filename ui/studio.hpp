@@ -83,7 +83,9 @@ class Studio {
   /// and marks the steps that read it, and those downstream, stale; false (with a message) for an
   /// unknown setting or an invalid value.
   bool set_setting(const std::string& name, const std::string& value);
-  /// Steps whose results predate a change of the skeleton or of a setting they read.
+  /// Steps a run of the loop would redo (the dry run of pipeline::plan_reconstruct against
+  /// steps.json: a setting they read, an input or the skeleton changed since they ran, or they
+  /// never ran) and steps that ran before the skeleton was last edited in this session.
   std::set<std::string> stale_steps() const;
   /// Starts a step of studio_steps(); false with an error shown when it cannot start.
   bool start_job(const std::string& name);
@@ -164,6 +166,8 @@ class Studio {
   void draw_jobs_panel();
   /// The settings read by these stage kinds (every setting when empty), editable.
   void draw_settings_panel(const std::vector<std::string>& kinds = {});
+  /// Recomputes plan_stale_ from the project folder (at open, after a settings change, after a job).
+  void refresh_plan_stale();
   void draw_plots_panel();
   void draw_summary_panel();
   void draw_export_dialog();
@@ -198,7 +202,8 @@ class Studio {
   std::shared_ptr<const std::vector<Eigen::VectorXd>> live_poses_;
   std::map<std::string, unsigned long> step_skeleton_version_;  // committed edits when each step last ran
   unsigned long committed_edits_ = 0;
-  std::set<std::string> settings_stale_;  // steps made stale by a settings change since they ran
+  std::set<std::string> plan_stale_;  // steps whose stages a run would redo (refresh_plan_stale)
+  std::string silhouettes_key_;       // the silhouettes stage's key, read once per open
   JobState last_job_state_ = JobState::kIdle;
   // views
   ImageCache cache_;

@@ -83,9 +83,7 @@ std::optional<std::filesystem::path> operator_skeleton(const pipeline::Project& 
 // The whole method (lead's pipeline), with the operator's skeleton only when it was edited;
 // snapshots update the views.
 void loop_step(const JobContext& ctx, const JobInputs& in, JobOutputs& out) {
-  pipeline::ReconstructOptions opt;
-  opt.settings = in.project.settings;
-  opt.skeleton_file = operator_skeleton(in.project);
+  const pipeline::ReconstructOptions opt = loop_options(in.project);
   out.project_changed = true;  // finished steps are saved even when cancelled
   pipeline::reconstruct(in.project, opt, ctx, [&out](const pipeline::PipelineSnapshot& s) {
     if (s.model) out.model.publish(s.model);
@@ -166,6 +164,13 @@ std::vector<StepDef> make_steps() {
 }
 
 }  // namespace
+
+pipeline::ReconstructOptions loop_options(const pipeline::Project& project) {
+  pipeline::ReconstructOptions opt;
+  opt.settings = project.settings;
+  opt.skeleton_file = operator_skeleton(project);
+  return opt;
+}
 
 const std::vector<StepDef>& studio_steps() {
   static const std::vector<StepDef> s = make_steps();

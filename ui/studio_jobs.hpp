@@ -14,6 +14,7 @@
 #include "core/capture/capture.hpp"
 #include "core/geometry/mesh.hpp"
 #include "core/pipeline/project.hpp"
+#include "core/pipeline/reconstruct.hpp"
 #include "core/util/job.hpp"
 #include "ui/snapshot.hpp"
 
@@ -58,6 +59,9 @@ struct StepDef {
 };
 
 const std::vector<StepDef>& studio_steps();
+/// The options of the loop step's run (the project's settings, its skeleton.json when edited):
+/// what the studio's stale marks are planned with.
+pipeline::ReconstructOptions loop_options(const pipeline::Project& project);
 const StepDef* find_step(const std::string& name);
 
 }  // namespace tt::ui

@@ -42,21 +42,6 @@ std::string stage_kind(const std::string& stage) {
   return stage;
 }
 
-std::vector<std::string> stages_reading(const ProjectSettings& s, const std::string& setting) {
-  const SettingDef* d = find_setting(setting);
-  if (!d) return {};
-  std::vector<std::string> out;
-  auto add = [&](const std::string& x) {
-    if (std::find(out.begin(), out.end(), x) == out.end()) out.push_back(x);
-  };
-  for (const auto& stage : stage_names(s)) {
-    if (std::find(d->stages.begin(), d->stages.end(), stage_kind(stage)) == d->stages.end()) continue;
-    add(stage);
-    for (const auto& x : downstream_stages(s, stage)) add(x);
-  }
-  return out;
-}
-
 json reconstruct(const Project& project, const ReconstructOptions& options, const JobContext& ctx,
                  const SnapshotFn& on_snapshot) {
   const auto t0 = std::chrono::steady_clock::now();

@@ -57,8 +57,6 @@ nlohmann::json evaluate_path(const std::filesystem::path& dir_or_mesh, const std
 std::vector<std::string> stage_names(const ProjectSettings& s);
 /// The kind of a stage ("track_2" -> "track"): what setting_defs() lists as reading a setting.
 std::string stage_kind(const std::string& stage);
-/// The stages that read the setting and every stage downstream of them (stale after it changes).
-std::vector<std::string> stages_reading(const ProjectSettings& s, const std::string& setting);
 /// The stages a stage's result feeds, directly or not, in order (what becomes stale when it changes).
 std::vector<std::string> downstream_stages(const ProjectSettings& s, const std::string& stage);
 

@@ -20,6 +20,18 @@ TEST(StudioHygiene, AnotherProjectResetsThePanelsAndAFailedOpenLeavesNothing) {
   setenv("XDG_CONFIG_HOME", (dir / "config").c_str(), 1);
   const auto a = tt::test::make_demo(dir / "a");
   const auto b = tt::test::make_demo(dir / "b");
+  const auto last_stale = [](const std::string& out) {
+    const size_t at = out.rfind("stale");
+    return at == std::string::npos ? std::string() : out.substr(at, out.find('\n', at) - at);
+  };
+  std::string b_alone;  // B's stale steps in a studio that opened only B (one ImGui context at a time)
+  {
+    auto host = tt::ui::create_headless_host(960, 640);
+    tt::ui::Studio studio(*host);
+    const auto r = tt::test::run_script(studio, *host, "open " + b.project.string() + "\nprint_stale\n");
+    ASSERT_FALSE(r.failed) << r.error;
+    b_alone = last_stale(r.out);
+  }
   auto host = tt::ui::create_headless_host(960, 640);
   tt::ui::Studio studio(*host);
   const auto r = tt::test::run_script(studio, *host,
@@ -34,7 +46,7 @@ TEST(StudioHygiene, AnotherProjectResetsThePanelsAndAFailedOpenLeavesNothing) {
                                       "print_stale\n");
   ASSERT_FALSE(r.failed) << r.error << "\n" << r.out;
   EXPECT_NE(r.out.find(" loop"), std::string::npos) << r.out;  // A's change...
-  EXPECT_NE(r.out.find("\nstale\n"), std::string::npos) << r.out;   // ...is not B's
+  EXPECT_EQ(last_stale(r.out), b_alone) << r.out;               // ...is not B's: B shows its own
   EXPECT_EQ(studio.jobs().status().name, "");
 
   // A capture folder whose capture.json is broken: the open fails and makes no project.
