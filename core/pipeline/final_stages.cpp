@@ -28,7 +28,8 @@ json topology_json(const geometry::Mesh& m) {
           {"manifold", t.manifold}, {"components", t.components}};
 }
 
-/// Frames whose E_sil is more than twice the median of all frames (worst first, at most 3).
+/// Frames whose E_sil is more than kOutlierSilFactor times the median of all frames (worst
+/// first, at most kMaxOutlierFrames).
 std::vector<int> outlier_frames(const std::vector<double>& sil) {
   if (sil.size() < 3) return {};
   std::vector<double> sorted = sil;
@@ -36,9 +37,9 @@ std::vector<int> outlier_frames(const std::vector<double>& sil) {
   const double med = sorted[sorted.size() / 2];
   std::vector<int> out;
   for (size_t t = 0; t < sil.size(); ++t)
-    if (sil[t] > 2.0 * med) out.push_back(static_cast<int>(t));
+    if (sil[t] > kOutlierSilFactor * med) out.push_back(static_cast<int>(t));
   std::sort(out.begin(), out.end(), [&](int a, int b) { return sil[static_cast<size_t>(a)] > sil[static_cast<size_t>(b)]; });
-  if (out.size() > 3) out.resize(3);
+  if (out.size() > static_cast<size_t>(kMaxOutlierFrames)) out.resize(kMaxOutlierFrames);
   return out;
 }
 
@@ -81,10 +82,10 @@ track::TrackResult final_pass(const RunState& r, const std::vector<Eigen::Vector
 
 /// Cycles of (silhouette fit of the rest shape, weights and joints; short tracking pass), the
 /// last pass running to convergence. The final fits move the shape more smoothly than the
-/// iterations' (smooth 16 against 2) and fit the weights and joints too (docs/method.md).
+/// iterations' (kFinalFitSmooth) and fit the weights and joints too (docs/method.md).
 track::TrackResult fit_cycles(RunState& r, json& appearance, double photo_w) {
   refine::SilhouetteFitOptions fit;
-  fit.smooth = 16;
+  fit.smooth = kFinalFitSmooth;
   fit.fit_weights = r.S.fit_weights;
   fit.fit_joints = r.S.fit_joints;
   track::TrackResult tr;
@@ -100,9 +101,8 @@ track::TrackResult fit_cycles(RunState& r, json& appearance, double photo_w) {
       r.fit_cycles.push_back(fit_json(fr, since(t0)));
     }
     const auto tq = Clock::now();
-    // With the appearance term the last pass is held to 6 LM iterations (each costs about twice
-    // as much; more gain < 0.0003 held-out).
-    tr = final_pass(r, r.poses, last ? (r.tin.photo.empty() ? 0 : 6) : 3, last ? 0 : 2, "final model: ", 0.9, 0.05, photo_w);
+    const int lm = last ? (r.tin.photo.empty() ? 0 : kLastPassPhotoLm) : kCyclePassLm;
+    tr = final_pass(r, r.poses, lm, last ? 0 : kCyclePassPowell, "final model: ", 0.9, 0.05, photo_w);
     r.poses = tr.poses;
     if (last && tr.photo_pairs > 0)
       appearance.update({{"samples", tr.photo_samples}, {"pairs", tr.photo_pairs}, {"gradient_scale", tr.photo_scale}});
@@ -129,9 +129,8 @@ void restart_outliers(RunState& r, track::TrackResult& tr, double photo_w) {
     if (tried.empty()) continue;
     r.ctx.check_stop();
     const auto t0 = Clock::now();
-    // 4 iterations: the other frames are converged already.
-    const track::TrackResult rt =
-        final_pass(r, init, 4, 4, "restart of " + std::to_string(tried.size()) + " outlier frame(s): ", 0.95, 0.0, photo_w);
+    const track::TrackResult rt = final_pass(r, init, kRestartIterations, kRestartIterations,
+                                             "restart of " + std::to_string(tried.size()) + " outlier frame(s): ", 0.95, 0.0, photo_w);
     const bool kept = rt.final.total < tr.final.total;
     r.restarts.push_back({{"frames", tried}, {"from", side < 0 ? "previous" : "next"}, {"total_before", tr.final.total},
                           {"total_after", rt.final.total}, {"kept", kept}, {"seconds", since(t0)}});

@@ -385,9 +385,9 @@ void stage_refine(RunState& r, int k) {
       // the outline's raw reading (the final fits read the corrected one; docs/method.md).
       const auto tf0 = Clock::now();
       refine::SilhouetteFitOptions fo;
-      fo.rounds = 4;
-      fo.max_total_m = 0.012;
-      fo.outline_correction = false;
+      fo.rounds = kIterationFitRounds;
+      fo.max_total_m = kIterationFitMaxTotalM;
+      fo.outline_correction = kIterationFitOutlineCorrection;
       const refine::SilhouetteFitResult fr = refine::fit_to_silhouettes(r.model, r.poses, r.cap, r.sils, fo, r.ctx);
       r.model = fr.model;
       out["silhouette_fit"] = fit_json(fr, since(tf0));

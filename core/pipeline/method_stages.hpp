@@ -33,6 +33,31 @@
 
 namespace tt::pipeline {
 
+// Constants of the stages that are not settings: measured choices of the method with no case
+// for a user to change them (docs/method.md says why, docs/history.md what was measured). They
+// are not in the stages' keys, so changing one is a change of the code, like any other.
+/// The iterations' silhouette fit: 4 rounds, at most 12 mm a vertex (short: the next tracking
+/// and carving follow it).
+constexpr int kIterationFitRounds = 4;
+constexpr double kIterationFitMaxTotalM = 0.012;
+/// The iterations' fit reads the outline raw: its models are only tracked against, and end
+/// better so; the final fits correct the reading.
+constexpr bool kIterationFitOutlineCorrection = false;
+/// The final fits smooth more than the iterations' (16 against 2 per edge), chosen together
+/// with the weight fit they add (docs/history.md, "Skinning weights and joints").
+constexpr double kFinalFitSmooth = 16.0;
+/// A final cycle's tracking pass before the last: 3 LM iterations or 2 Powell passes (the poses
+/// are close already, the next fit moves the model again).
+constexpr int kCyclePassLm = 3, kCyclePassPowell = 2;
+/// The last pass with the appearance term: 6 LM iterations (each costs about twice as much, and
+/// more gain less than 0.0003 held-out); without it the last pass runs to convergence.
+constexpr int kLastPassPhotoLm = 6;
+/// A frame whose E_sil is over kOutlierSilFactor times the median is restarted (at most
+/// kMaxOutlierFrames of them), with 4 LM iterations or Powell passes: the other frames are
+/// converged already.
+constexpr double kOutlierSilFactor = 2.0;
+constexpr int kMaxOutlierFrames = 3, kRestartIterations = 4;
+
 /// What the stages of one reconstruction share.
 struct RunState {
   RunState(const Project& p, const ReconstructOptions& o, const JobContext& c, const SnapshotFn& s);
