@@ -18,7 +18,7 @@ tt_room(util       DEPS tt::eigen nlohmann_json::nlohmann_json TBB::tbb Threads:
 tt_room(geometry   DEPS tt_util tt::eigen)
 tt_room(capture    DEPS tt_geometry tt::opencv)
 tt_room(calib      DEPS tt_capture)
-tt_room(render     DEPS tt_capture tt::glad OpenGL::EGL tt_shaders)
+tt_room(render     DEPS tt_capture tt::glad OpenGL::EGL tt_shaders glm::glm)
 tt_room(body       DEPS tt_geometry tt_capture tt::tinygltf tt_assets)
 tt_room(silhouette DEPS tt_capture)
 tt_room(hull       DEPS tt_silhouette)

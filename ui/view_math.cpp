@@ -7,6 +7,8 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/mat4x4.hpp>
 
+#include "core/render/gl_math.hpp"
+
 namespace tt::ui {
 
 namespace {
@@ -30,9 +32,7 @@ capture::Camera OrbitCamera::camera(int width, int height) const {
   const Eigen::Vector3d e = eye();
   const glm::dmat4 gl = glm::lookAt(glm::dvec3(e.x(), e.y(), e.z()), glm::dvec3(target.x(), target.y(), target.z()),
                                     glm::dvec3(0, 0, 1));
-  c.world_to_camera.setIdentity();
-  for (int r = 0; r < 3; ++r)
-    for (int k = 0; k < 4; ++k) c.world_to_camera(r, k) = (r == 0 ? 1.0 : -1.0) * gl[k][r];  // glm: column-major
+  c.world_to_camera = Eigen::Vector4d(1, -1, -1, 1).asDiagonal() * render::from_glm(gl);
   return c;
 }
 

@@ -3,9 +3,13 @@
 #include <stdexcept>
 
 #include <glad/gl.h>
+#include <glm/gtc/type_ptr.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec4.hpp>
 #include <opencv2/imgproc.hpp>
 #include <tt_shaders/shaders.hpp>
 
+#include "core/render/gl_math.hpp"
 #include "core/render/shader_program.hpp"
 
 namespace tt::render {
@@ -202,13 +206,16 @@ CameraRenderer::~CameraRenderer() { glDeleteProgram(program_); }
 void CameraRenderer::draw(const GpuMesh& mesh, const capture::Camera& cam, const Eigen::Matrix4d& camera_from_mesh,
                           ShadeMode mode, const Texture* texture, float near_m, float far_m) {
   glUseProgram(program_);
-  const Eigen::Matrix4f mv = camera_from_mesh.cast<float>();
-  glUniformMatrix4fv(glGetUniformLocation(program_, "u_model_view"), 1, GL_FALSE, mv.data());  // column-major
-  glUniform4f(glGetUniformLocation(program_, "u_intrinsics"), static_cast<float>(cam.K(0, 0)),
-              static_cast<float>(cam.K(1, 1)), static_cast<float>(cam.K(0, 2)), static_cast<float>(cam.K(1, 2)));
+  // The uniforms as GL takes them (gl_math.hpp): the model-view transform (OpenCV camera axes;
+  // the shader projects through the intrinsics and distortion itself), fx fy cx cy, size, near/far.
+  const glm::mat4 mv = to_glm(camera_from_mesh);
+  const glm::vec4 intrinsics(cam.K(0, 0), cam.K(1, 1), cam.K(0, 2), cam.K(1, 2));
+  const glm::vec2 size(cam.width, cam.height), near_far(near_m, far_m);
+  glUniformMatrix4fv(glGetUniformLocation(program_, "u_model_view"), 1, GL_FALSE, glm::value_ptr(mv));
+  glUniform4fv(glGetUniformLocation(program_, "u_intrinsics"), 1, glm::value_ptr(intrinsics));
   glUniform1f(glGetUniformLocation(program_, "u_skew"), static_cast<float>(cam.K(0, 1)));
-  glUniform2f(glGetUniformLocation(program_, "u_size"), static_cast<float>(cam.width), static_cast<float>(cam.height));
-  glUniform2f(glGetUniformLocation(program_, "u_near_far"), near_m, far_m);
+  glUniform2fv(glGetUniformLocation(program_, "u_size"), 1, glm::value_ptr(size));
+  glUniform2fv(glGetUniformLocation(program_, "u_near_far"), 1, glm::value_ptr(near_far));
   float d[12] = {0};
   for (size_t i = 0; i < cam.distortion.size() && i < 12; ++i) d[i] = static_cast<float>(cam.distortion[i]);
   glUniform1fv(glGetUniformLocation(program_, "u_dist"), 12, d);
