@@ -9,6 +9,7 @@
 
 #include "app/command.hpp"
 #include "core/pipeline/reconstruct.hpp"
+#include "core/pipeline/settings.hpp"
 #include "core/synth/synth.hpp"
 #include "core/util/error.hpp"
 
@@ -21,7 +22,7 @@ fs::path cache_dir() {
 }
 
 struct Args {
-  int frames = 30, iterations = 4;
+  int frames = 30, iterations = tt::pipeline::ProjectSettings{}.iterations;
   std::string size = "800x600";
   bool no_studio = false, quiet = false, json = false;
 };
@@ -32,7 +33,10 @@ tt::app::Registrar reg(
       auto a = std::make_shared<Args>();
       sub.add_option("--frames", a->frames, "Frames of the demo capture")->check(CLI::Range(2, 360))->capture_default_str();
       sub.add_option("--size", a->size, "Image size WxH")->capture_default_str();
-      sub.add_option("--iterations", a->iterations, "Tracking/refinement iterations")->check(CLI::Range(0, 20))->capture_default_str();
+      const tt::pipeline::SettingDef& it = *tt::pipeline::find_setting("iterations");  // its help and range
+      sub.add_option("--" + it.flag, a->iterations, it.help)
+          ->check(CLI::Range(static_cast<int>(it.min), static_cast<int>(it.max)))
+          ->default_str(it.get(tt::pipeline::ProjectSettings{}).dump());
       sub.add_flag("--no-studio", a->no_studio, "Do not open the studio even when a display exists");
       sub.add_flag("--json", a->json, "Print report.json");
       sub.add_flag("-q,--quiet", a->quiet, "No progress output");
