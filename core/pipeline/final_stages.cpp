@@ -28,7 +28,8 @@ json topology_json(const geometry::Mesh& m) {
           {"manifold", t.manifold}, {"components", t.components}};
 }
 
-/// Frames whose E_sil is more than twice the median of all frames (worst first, at most 3).
+/// Frames whose E_sil is more than kOutlierSilFactor times the median of all frames (worst
+/// first, at most kMaxOutlierFrames).
 std::vector<int> outlier_frames(const std::vector<double>& sil) {
   if (sil.size() < 3) return {};
   std::vector<double> sorted = sil;
@@ -36,9 +37,9 @@ std::vector<int> outlier_frames(const std::vector<double>& sil) {
   const double med = sorted[sorted.size() / 2];
   std::vector<int> out;
   for (size_t t = 0; t < sil.size(); ++t)
-    if (sil[t] > 2.0 * med) out.push_back(static_cast<int>(t));
+    if (sil[t] > kOutlierSilFactor * med) out.push_back(static_cast<int>(t));
   std::sort(out.begin(), out.end(), [&](int a, int b) { return sil[static_cast<size_t>(a)] > sil[static_cast<size_t>(b)]; });
-  if (out.size() > 3) out.resize(3);
+  if (out.size() > static_cast<size_t>(kMaxOutlierFrames)) out.resize(kMaxOutlierFrames);
   return out;
 }
 
@@ -81,10 +82,10 @@ track::TrackResult final_pass(const RunState& r, const std::vector<Eigen::Vector
 
 /// Cycles of (silhouette fit of the rest shape, weights and joints; short tracking pass), the
 /// last pass running to convergence. The final fits move the shape more smoothly than the
-/// iterations' (smooth 16 against 2) and fit the weights and joints too (docs/method.md).
+/// iterations' (kFinalFitSmooth) and fit the weights and joints too (docs/method.md).
 track::TrackResult fit_cycles(RunState& r, json& appearance, double photo_w) {
   refine::SilhouetteFitOptions fit;
-  fit.smooth = 16;
+  fit.smooth = kFinalFitSmooth;
   fit.fit_weights = r.S.fit_weights;
   fit.fit_joints = r.S.fit_joints;
   track::TrackResult tr;
@@ -100,9 +101,8 @@ track::TrackResult fit_cycles(RunState& r, json& appearance, double photo_w) {
       r.fit_cycles.push_back(fit_json(fr, since(t0)));
     }
     const auto tq = Clock::now();
-    // With the appearance term the last pass is held to 6 LM iterations (each costs about twice
-    // as much; more gain < 0.0003 held-out).
-    tr = final_pass(r, r.poses, last ? (r.tin.photo.empty() ? 0 : 6) : 3, last ? 0 : 2, "final model: ", 0.9, 0.05, photo_w);
+    const int lm = last ? (r.tin.photo.empty() ? 0 : kLastPassPhotoLm) : kCyclePassLm;
+    tr = final_pass(r, r.poses, lm, last ? 0 : kCyclePassPowell, "final model: ", 0.9, 0.05, photo_w);
     r.poses = tr.poses;
     if (last && tr.photo_pairs > 0)
       appearance.update({{"samples", tr.photo_samples}, {"pairs", tr.photo_pairs}, {"gradient_scale", tr.photo_scale}});
@@ -129,9 +129,8 @@ void restart_outliers(RunState& r, track::TrackResult& tr, double photo_w) {
     if (tried.empty()) continue;
     r.ctx.check_stop();
     const auto t0 = Clock::now();
-    // 4 iterations: the other frames are converged already.
-    const track::TrackResult rt =
-        final_pass(r, init, 4, 4, "restart of " + std::to_string(tried.size()) + " outlier frame(s): ", 0.95, 0.0, photo_w);
+    const track::TrackResult rt = final_pass(r, init, kRestartIterations, kRestartIterations,
+                                             "restart of " + std::to_string(tried.size()) + " outlier frame(s): ", 0.95, 0.0, photo_w);
     const bool kept = rt.final.total < tr.final.total;
     r.restarts.push_back({{"frames", tried}, {"from", side < 0 ? "previous" : "next"}, {"total_before", tr.final.total},
                           {"total_after", rt.final.total}, {"kept", kept}, {"seconds", since(t0)}});
@@ -146,13 +145,13 @@ void restart_outliers(RunState& r, track::TrackResult& tr, double photo_w) {
 
 void stage_final(RunState& r) {
   const auto t0 = Clock::now();
-  const fs::path fin = r.project.path("final");
+  const StageSpec spec = r.spec("final");
+  const fs::path &poses_file = spec.outputs.at(0), &energy_file = spec.outputs.at(1), fin = poses_file.parent_path();
   if (r.S.iterations > 0) {
-    const std::string last = "refine_" + std::to_string(r.S.iterations);
-    r.stage("final", "final", {}, {last}, {fin / "poses.json", fin / "energy.json", fin / "rest.ply", fin / "weights.json"}, [&] {
-      r.poses = load_poses(fin / "poses.json", r.placed.skeleton);
+    r.stage("final", [&] {
+      r.poses = load_poses(poses_file, r.placed.skeleton);
       r.model = load_skinned_model(fin);
-      const json fe = read_json(fin / "energy.json");
+      const json fe = read_json(energy_file);
       r.final_energy = fe.at("after_track");
       r.sil_per_frame = fe.value("sil_per_frame", std::vector<double>{});
       r.fit_cycles = fe.value("silhouette_fit", json::array());
@@ -168,10 +167,10 @@ void stage_final(RunState& r) {
       r.final_energy = terms_json(tr.final);
       r.sil_per_frame = tr.final_sil_per_frame;
       save_skinned_model(fin, r.model);
-      save_poses(fin / "poses.json", r.model.skeleton, r.poses);
-      write_json_atomic(fin / "energy.json", {{"initial", terms_json(tr.initial)}, {"after_track", r.final_energy},
-                                              {"sil_per_frame", r.sil_per_frame}, {"silhouette_fit", r.fit_cycles},
-                                              {"restarts", r.restarts}, {"appearance", r.appearance}});
+      save_poses(poses_file, r.model.skeleton, r.poses);
+      write_json_atomic(energy_file, {{"initial", terms_json(tr.initial)}, {"after_track", r.final_energy},
+                                      {"sil_per_frame", r.sil_per_frame}, {"silhouette_fit", r.fit_cycles},
+                                      {"restarts", r.restarts}, {"appearance", r.appearance}});
     });
     r.snapshot("track", r.S.iterations + 1);
   } else {
@@ -179,7 +178,7 @@ void stage_final(RunState& r) {
   }
   r.timing["final_track"] = since(t0);
   save_skinned_model(fin, r.model);
-  save_poses(fin / "poses.json", r.model.skeleton, r.poses);
+  save_poses(poses_file, r.model.skeleton, r.poses);
   geometry::write_ply(r.project.path("model.ply"), body::pose_mesh(r.model, r.poses[0]));
 }
 
@@ -189,7 +188,7 @@ void stage_texture(RunState& r) {
     r.timing["export"] = 0.0;
     return;
   }
-  r.stage("texture", "texture", {}, {"final"}, {r.project.path("model.glb")}, [&] {
+  r.stage("texture", [&] {
     r.timing["texture"] = 0.0;
     r.timing["export"] = 0.0;
   }, [&] {

@@ -6,8 +6,8 @@
 
 #include "core/pipeline/method_stages.hpp"
 #include "core/pipeline/settings.hpp"
+#include "core/pipeline/stage_plan.hpp"
 #include "core/pipeline/stages.hpp"
-#include "core/util/error.hpp"
 #include "core/util/file_io.hpp"
 
 namespace tt::pipeline {
@@ -42,33 +42,10 @@ std::string stage_kind(const std::string& stage) {
   return stage;
 }
 
-std::vector<std::string> stages_reading(const ProjectSettings& s, const std::string& setting) {
-  const SettingDef* d = find_setting(setting);
-  if (!d) return {};
-  std::vector<std::string> out;
-  auto add = [&](const std::string& x) {
-    if (std::find(out.begin(), out.end(), x) == out.end()) out.push_back(x);
-  };
-  for (const auto& stage : stage_names(s)) {
-    if (std::find(d->stages.begin(), d->stages.end(), stage_kind(stage)) == d->stages.end()) continue;
-    add(stage);
-    for (const auto& x : downstream_stages(s, stage)) add(x);
-  }
-  return out;
-}
-
 json reconstruct(const Project& project, const ReconstructOptions& options, const JobContext& ctx,
                  const SnapshotFn& on_snapshot) {
   const auto t0 = std::chrono::steady_clock::now();
-  validate_settings(options.settings, project.path("project.json").string());
-  const std::vector<std::string> names = stage_names(options.settings);
-  for (const auto& n : options.force)
-    if (std::find(names.begin(), names.end(), n) == names.end()) input_error("no stage named \"" + n + "\"");
-  if (!options.until.empty() && std::find(names.begin(), names.end(), options.until) == names.end()) {
-    std::string list;
-    for (const auto& n : names) list += " " + n;
-    input_error("no stage named \"" + options.until + "\" (the stages:" + list + ")");
-  }
+  check_reconstruct_options(project, options);
   remove_stale_temporaries(project.root);  // what a killed run was writing
   RunState r(project, options, ctx, on_snapshot);
   r.report["capture"] = project.capture.string();
