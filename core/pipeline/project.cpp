@@ -1,5 +1,6 @@
 #include "core/pipeline/project.hpp"
 
+#include <cmath>
 #include <algorithm>
 #include <cstdio>
 
@@ -71,13 +72,18 @@ PlacedSkeleton load_placed_skeleton(const fs::path& file) {
   if (!j.contains("skeleton")) input_error(file.string() + ": missing key \"skeleton\"");
   s.skeleton = body::skeleton_from_json(j["skeleton"], file.string());
   s.pose = j.contains("pose") ? body::pose_from_json(s.skeleton, j["pose"], file.string()) : s.skeleton.zero_pose();
-  // A placed pose outside the joint limits cannot be tracked from (the steps are bounded).
-  const Eigen::VectorXd lo = s.skeleton.lower_limits(), hi = s.skeleton.upper_limits();
+  // Angles are degrees: more than a full turn is a file in other units or a broken one. (A pose a
+  // little outside the limits is fine: the template's zero pose has straight elbows and knees,
+  // just outside their flexion limits, and the fit and the tracking hold the limits.)
   const auto names = s.skeleton.dof_names();
-  for (Eigen::Index i = 0; i < s.pose.size(); ++i)
-    if (s.pose[i] < lo[i] - 1e-6 || s.pose[i] > hi[i] + 1e-6)
-      input_error(file.string() + ": pose " + names[static_cast<size_t>(i)] + " = " + std::to_string(s.pose[i]) +
-                  " is outside its limits [" + std::to_string(lo[i]) + ", " + std::to_string(hi[i]) + "]");
+  size_t i = 0;
+  for (const auto& b : s.skeleton.bones)
+    for (const auto& d : b.dofs) {
+      const double v = s.pose[static_cast<Eigen::Index>(i)];
+      if (d.type == body::DofType::kRotation && std::abs(v) > 360.0)
+        input_error(file.string() + ": pose " + names[i] + " = " + std::to_string(v) + " is more than a full turn (angles are degrees)");
+      ++i;
+    }
   s.source = j.value("source", "auto");
   return s;
 }

@@ -1,5 +1,5 @@
 // End-to-end tests of broken input files (issue "Reliability", the bad-input corpus): a placed
-// skeleton file with a cycle, a repeated name, NaN or out-of-limit angles, half written; an AMC
+// skeleton file with a cycle, a repeated name, NaN angles or angles of more than a turn, half written; an AMC
 // clip with missing channels or bones; a malformed ASF; a glTF body without a skin. Each must
 // stop with exit 2 and one line naming the file and what is wrong.
 #include <algorithm>
@@ -58,7 +58,7 @@ TEST(BadFilesCli, BrokenSkeletonFilesStopWithOneLineNamingTheFault) {
       {"twice_freedom", [](json& j) { j["skeleton"]["bones"][2]["dofs"].push_back(j["skeleton"]["bones"][2]["dofs"][0]); },
        "bone thorax: freedom rz given twice"},
       {"nan_angle", [](json& j) { j["pose"]["back.rx"] = "nan"; }, "pose value of back.rx is not a number (\"nan\")"},
-      {"outside_limits", [](json& j) { j["pose"]["back.rx"] = 500.0; }, "pose back.rx = 500.000000 is outside its limits"},
+      {"outside_limits", [](json& j) { j["pose"]["back.rx"] = 500.0; }, "pose back.rx = 500.000000 is more than a full turn (angles are degrees)"},
       {"scaled_offset", [](json& j) { j["skeleton"]["bones"][2]["rest_offset"][0][0] = 2.0; },
        "bone thorax: rest_offset is not a rotation and translation"},
       {"string_limit", [](json& j) { j["skeleton"]["bones"][2]["dofs"][0]["lo"] = "x"; }, "bone thorax: limit of rz lo is not a number or null (\"x\")"},
