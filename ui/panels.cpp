@@ -383,7 +383,21 @@ void Studio::draw_summary_panel() {
     ImGui::TextDisabled("no report.json in the project yet");
     return;
   }
-  if (ImGui::BeginTable("summary", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV | ImGuiTableFlags_ScrollY)) {
+  // The headline first (figures, then the warnings in colour), every other figure folded below.
+  if (ImGui::BeginTable("headline", 2, ImGuiTableFlags_BordersInnerV | ImGuiTableFlags_SizingStretchProp)) {
+    for (const SummaryLine& l : summary_headline(report_)) {
+      ImGui::TableNextRow();
+      ImGui::TableSetColumnIndex(0);
+      ImGui::TextUnformatted(l.label.c_str());
+      ImGui::TableSetColumnIndex(1);
+      if (l.warn) ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.75f, 0.2f, 1.0f));
+      ImGui::TextWrapped("%s", l.value.c_str());
+      if (l.warn) ImGui::PopStyleColor();
+    }
+    ImGui::EndTable();
+  }
+  if (!ImGui::CollapsingHeader("All figures of report.json")) return;
+  if (ImGui::BeginTable("summary", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV)) {
     for (const auto& [k, v] : find_scalars(report_)) {
       ImGui::TableNextRow();
       ImGui::TableSetColumnIndex(0);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 
 namespace tt::ui {
@@ -58,6 +59,44 @@ std::string lower(std::string s) {
 std::vector<Series> find_series(const nlohmann::json& j) {
   std::vector<Series> out;
   walk(j, "", out);
+  return out;
+}
+
+namespace {
+std::string fixed(double v, int digits) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
+}
+double number_at(const nlohmann::json& j, const nlohmann::json::json_pointer& p) {
+  return j.contains(p) && j[p].is_number() ? j[p].get<double>() : std::nan("");
+}
+}  // namespace
+
+std::vector<SummaryLine> summary_headline(const nlohmann::json& r) {
+  using P = nlohmann::json::json_pointer;
+  std::vector<SummaryLine> out;
+  if (r.contains("quality") && r["quality"].is_string())
+    out.push_back({"quality", r["quality"].get<std::string>(), r["quality"] == "poor"});
+  const double js = number_at(r, P("/heldout_jaccard/sfs")), jr = number_at(r, P("/heldout_jaccard/refined"));
+  if (!std::isnan(jr))
+    out.push_back({"held-out Jaccard", (std::isnan(js) ? "" : "SFS " + fixed(js, 3) + " -> ") + "refined " + fixed(jr, 3)});
+  const double ds = number_at(r, P("/ground_truth/distance_mm/sfs/gt_to_model/mean"));
+  const double dr = number_at(r, P("/ground_truth/distance_mm/refined/gt_to_model/mean"));
+  const double dp = number_at(r, P("/ground_truth/distance_mm/refined/gt_to_model/p90"));
+  if (!std::isnan(dr))
+    out.push_back({"to ground truth", (std::isnan(ds) ? "" : "SFS " + fixed(ds, 1) + " mm -> ") + "refined " + fixed(dr, 1) +
+                                          " mm (mean" + (std::isnan(dp) ? "" : ", p90 " + fixed(dp, 1) + " mm") + ")"});
+  if (const double t = number_at(r, P("/timing_s/total")); !std::isnan(t)) out.push_back({"time", fixed(t, 1) + " s"});
+  if (r.contains("model") && r["model"].is_object()) {
+    const auto& m = r["model"];
+    out.push_back({"model", std::to_string(m.value("vertices", 0)) + " vertices, " + std::to_string(m.value("triangles", 0)) +
+                                " triangles" + (m.value("closed", false) && m.value("manifold", false) ? ", closed 2-manifold" : "")});
+  }
+  if (r.contains("skeleton_source") && r["skeleton_source"].is_string())
+    out.push_back({"skeleton", r["skeleton_source"].get<std::string>()});
+  for (const auto& w : r.value("warnings", nlohmann::json::array()))
+    if (w.is_string()) out.push_back({"warning", w.get<std::string>(), true});
   return out;
 }
 

@@ -269,6 +269,29 @@ TEST(ReportSeries, FindsArraysAndFieldsOfObjectArrays) {
   EXPECT_NE(std::find(sc.begin(), sc.end(), std::pair<std::string, std::string>{"name", "demo"}), sc.end());
 }
 
+TEST(ReportSeries, TheSummaryHeadlineHasTheFiguresFirstAndEveryWarning) {
+  const auto j = nlohmann::json::parse(R"({"quality": "poor", "heldout_jaccard": {"sfs": 0.8024, "refined": 0.9612},
+     "ground_truth": {"distance_mm": {"sfs": {"gt_to_model": {"mean": 26.96}}, "refined": {"gt_to_model": {"mean": 2.62, "p90": 6.64}}}},
+     "timing_s": {"total": 96.04}, "model": {"vertices": 19996, "triangles": 40000, "closed": true, "manifold": true},
+     "skeleton_source": "auto", "warnings": ["camera L, frames 0-5 (every frame): the silhouette touches the top image border"]})");
+  const auto h = tt::ui::summary_headline(j);
+  ASSERT_EQ(h.size(), 7u);
+  EXPECT_EQ(h[0].label, "quality");
+  EXPECT_TRUE(h[0].warn);
+  EXPECT_EQ(h[1].value, "SFS 0.802 -> refined 0.961");
+  EXPECT_EQ(h[2].value, "SFS 27.0 mm -> refined 2.6 mm (mean, p90 6.6 mm)");
+  EXPECT_EQ(h[3].value, "96.0 s");
+  EXPECT_EQ(h[4].value, "19996 vertices, 40000 triangles, closed 2-manifold");
+  EXPECT_EQ(h[5].value, "auto");
+  EXPECT_EQ(h[6].label, "warning");
+  EXPECT_TRUE(h[6].warn);
+  EXPECT_NE(h[6].value.find("camera L"), std::string::npos);
+  // A report of a real capture (no ground truth, no warnings) has no such lines.
+  const auto plain = tt::ui::summary_headline(nlohmann::json::parse(R"({"heldout_jaccard": {"refined": 0.9}})"));
+  ASSERT_EQ(plain.size(), 1u);
+  EXPECT_EQ(plain[0].value, "refined 0.900");
+}
+
 TEST(ViewMath, MovingInTheImagePlaneLandsOnThePixelAtTheSameDepth) {
   tt::capture::Camera cam;
   cam.width = 800;
