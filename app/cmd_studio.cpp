@@ -19,6 +19,7 @@ tt::app::Registrar reg(
       return [a, size] {
         if (std::sscanf(size->c_str(), "%dx%d", &a->width, &a->height) != 2)
           tt::input_error("--size: expected WIDTHxHEIGHT, got '" + *size + "'");
+        a->stop = tt::app::interrupt_token();
         return tt::ui::run_studio(*a);
       };
     });

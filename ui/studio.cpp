@@ -542,6 +542,12 @@ void Studio::request_cancel_job() {
 
 // Closing the window while a job runs asks first; on yes the job is cancelled and the window
 // closes once it has stopped (its finished steps are saved in the project).
+void Studio::terminate() {
+  if (closing_) return;
+  closing_ = true;
+  if (jobs_.running()) jobs_.cancel();
+}
+
 void Studio::handle_close_request() {
   if (closing_ && !jobs_.running()) {
     host_.request_close();

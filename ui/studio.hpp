@@ -129,6 +129,10 @@ class Studio {
   /// True when the image views of the current frame are decoded and shown.
   bool views_ready() const;
 
+  /// Closes without asking: a running job is cancelled first and the studio closes once it has
+  /// stopped (the signal path; the window's close button asks).
+  void terminate();
+
  private:
   friend struct StudioPanels;
   struct ImageViewState {

@@ -35,9 +35,11 @@ int run_studio(const StudioArgs& a) {
   if (!cmds.empty()) {
     ScriptRunner runner(studio, *host, std::move(cmds), std::cout);
     while (runner.before_frame()) {
+      if (a.stop.stop_requested()) studio.terminate();
       if (!studio.frame(runner.capture_target())) break;
       runner.after_frame();
     }
+    if (a.stop.stop_requested()) return 130;
     if (runner.failed()) return 1;
     if (a.screenshot.empty()) return 0;
   }
@@ -56,9 +58,9 @@ int run_studio(const StudioArgs& a) {
     return 0;
   }
   if (a.headless) input_error("--headless needs --script or --screenshot (nothing to show)");
-  while (studio.frame()) {
-  }
-  return 0;
+  while (studio.frame())
+    if (a.stop.stop_requested()) studio.terminate();
+  return a.stop.stop_requested() ? 130 : 0;
 }
 
 }  // namespace tt::ui

@@ -103,6 +103,49 @@ TEST(StudioCli, KillingTheProcessMidJobLosesNoSavedEdit) {
     EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
 }
 
+TEST(StudioCli, SigtermCancelsTheRunningJobAndClosesTheStudio) {
+  tt::test::TempDir dir;
+  const auto demo = tt::test::make_demo(dir.path(), 12, 480, 360, "powell");
+  write(dir / "s.txt", "open " + demo.project.string() + "\nstart_job track\nwait_ms 120000\n");
+  const fs::path out = dir / "out.txt";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    setenv("XDG_CONFIG_HOME", (dir / "config").c_str(), 1);
+    execl(TT_TURNTABLE_EXE, TT_TURNTABLE_EXE, "studio", "--headless", "--size", "800x600", "--script", (dir / "s.txt").c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  bool started = false;
+  for (int i = 0; i < 600 && !started; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    started = slurp(out).find("job track started") != std::string::npos;
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  const auto t0 = std::chrono::steady_clock::now();
+  kill(pid, SIGTERM);
+  int status = 0;
+  bool ended = false;
+  for (int i = 0; i < 600 && !ended; ++i) {
+    ended = waitpid(pid, &status, WNOHANG) == pid;
+    if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  if (!ended) {
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+  }
+  ASSERT_TRUE(started) << slurp(out);
+  ASSERT_TRUE(ended) << "the studio ignored SIGTERM\n" << slurp(out);
+  std::printf("studio stopped %.2f s after SIGTERM\n", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 130) << slurp(out);
+  EXPECT_EQ(slurp(out).find("job track done"), std::string::npos) << "the job should have been cancelled\n" << slurp(out);
+  for (const auto& e : fs::directory_iterator(demo.project))
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
+}
+
 // CPU seconds (user + system) a process has used so far, from /proc/PID/stat.
 double cpu_seconds(pid_t pid) {
   const std::string stat = slurp("/proc/" + std::to_string(pid) + "/stat");
@@ -138,8 +181,15 @@ TEST(StudioCli, IdleWindowUsesLittleCpu) {
   std::this_thread::sleep_for(std::chrono::seconds(5));
   const double used = cpu_seconds(pid) - c0;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  kill(pid, SIGKILL);  // the program catches SIGTERM (for its command-line jobs); xvfb-run then ends
-  for (int i = 0; i < 100 && kill(pid, 0) == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  // SIGTERM (a logout, a script's kill) closes the window; the idle wait is at most 2 s.
+  kill(pid, SIGTERM);
+  bool gone = false;
+  for (int i = 0; i < 200 && !gone; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    gone = kill(pid, 0) != 0;
+  }
+  if (!gone) kill(pid, SIGKILL);
+  EXPECT_TRUE(gone) << "the studio window ignored SIGTERM\n" << slurp(out);
   std::printf("idle studio window (Xvfb, 1280x800): %.1f%% of a core over %.1f s\n", 100 * used / wall, wall);
   EXPECT_LT(used / wall, 0.05) << slurp(out);
 }
