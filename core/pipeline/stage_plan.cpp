@@ -1,6 +1,7 @@
 #include "core/pipeline/stage_plan.hpp"
 
 #include <algorithm>
+#include <cstdint>
 
 #include "core/pipeline/settings.hpp"
 #include "core/pipeline/stage_log.hpp"
@@ -50,6 +51,19 @@ CheckedSilhouettes checked_silhouettes(const Project& p, const capture::Capture&
   c.found = silhouette::check_silhouette_set(cap, c.sils);
   std::string key_text = read_file(p.capture / "capture.json");
   for (int cam : c.found.excluded) key_text += "\nexcluded camera " + cap.cameras[static_cast<size_t>(cam)].name;
+  // The silhouettes themselves (a mask painted over, a new clean plate): each one's distance
+  // field and crop, FNV-1a over the bytes.
+  for (const auto& s : c.sils.items) {
+    std::uint64_t h = 1469598103934665603ull;
+    const cv::Mat& f = s->sdf();
+    for (int y = 0; y < f.rows; ++y) {
+      const auto* row = f.ptr<unsigned char>(y);
+      for (size_t i = 0; i < f.cols * f.elemSize(); ++i) h = (h ^ row[i]) * 1099511628211ull;
+    }
+    const cv::Rect r = s->crop();
+    key_text += "\n" + std::to_string(h) + " " + std::to_string(r.x) + " " + std::to_string(r.y) + " " +
+                std::to_string(r.width) + " " + std::to_string(r.height);
+  }
   c.key = hash_text(key_text);
   return c;
 }

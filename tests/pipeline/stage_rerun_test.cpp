@@ -7,6 +7,8 @@
 #include <set>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/pipeline/reconstruct.hpp"
 #include "core/pipeline/settings.hpp"
@@ -135,6 +137,27 @@ TEST_F(StageRuns, AChangedSettingRerunsExactlyTheStagesThatReadIt) {
   // The reading sets are what the table says: a tracking setting leaves the hulls alone.
   EXPECT_EQ(reading(base(), "photo_weight"), std::set<std::string>({"final"}));
   EXPECT_EQ(reading(base(), "outlier_views"), std::set<std::string>({"refine_1", "final"}));
+}
+
+TEST_F(StageRuns, AnEditedMaskRerunsEverythingFromTheSilhouettesOn) {
+  tt::test::TempDir copy;
+  const tt::test::fs::path cap = copy / "capture";
+  tt::test::fs::copy(capture(), cap, tt::test::fs::copy_options::recursive);
+  auto run_on = [&](const pl::ProjectSettings& s) {
+    pl::ReconstructOptions o;
+    o.settings = s;
+    o.texture = false;
+    return pl::reconstruct(pl::create_project(copy / "proj", cap, s), o, {});
+  };
+  run_on(base());
+  // Paint part of one mask out, as an operator correcting a segmentation would.
+  const auto mask = cap / "masks" / "L" / "0002.png";
+  cv::Mat m = cv::imread(mask.string(), cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(m.empty());
+  cv::rectangle(m, {0, 0, m.cols, m.rows / 3}, cv::Scalar(0), cv::FILLED);
+  ASSERT_TRUE(cv::imwrite(mask.string(), m));
+  const json r = run_on(base());
+  EXPECT_EQ(ran(r), std::set<std::string>({"sfs", "initial_hull", "fit", "skin", "track_1", "refine_1", "final"})) << r["ran_steps"].dump();
 }
 
 TEST_F(StageRuns, TheIterationCountIsInEveryRefinementsKey) {
