@@ -1,6 +1,6 @@
 // Nothing lost (issue "Reliability", items 6 and 7): `turntable reconstruct` killed without
 // warning 20 times at different moments (tracking, refinement, texture, export) and started again
-// each time leaves a project that reopens, keeps every finished stage, and ends with the same
+// each time (a start that finishes before its moment starts the project over) leaves a project that reopens, keeps every finished stage, and ends with the same
 // model as an uninterrupted run. Unwritable outputs are one clear line.
 #include <algorithm>
 #include <chrono>
@@ -61,17 +61,17 @@ TEST(KillResumeCli, KilledTwentyTimesTheProjectResumesToTheSameModel) {
 
   int kills = 0, finished_early = 0;
   bool last_killed = false;
-  for (int i = 0; i < 20; ++i) {
+  for (int start = 0; kills < 20 && start < 40; ++start) {
     const pid_t pid = start_reconstruct(cap, proj, log);
     ASSERT_GT(pid, 0);
     // Moments spread over a whole run; each start resumes where the last one was killed.
-    const double wait = seconds * (0.05 + 0.11 * (i % 7));
+    const double wait = seconds * (0.05 + 0.11 * (kills % 7));
     std::this_thread::sleep_for(std::chrono::duration<double>(wait));
     int status = 0;
     if (waitpid(pid, &status, WNOHANG) == pid) {
-      ++finished_early;  // this start had little left to do
+      ++finished_early;  // this start had little left to do: start over, the kill is still owed
       ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << slurp(log);
-      fs::remove_all(proj);  // start over, so that every kill lands in a run
+      fs::remove_all(proj);
       last_killed = false;
       continue;
     }
@@ -84,8 +84,7 @@ TEST(KillResumeCli, KilledTwentyTimesTheProjectResumesToTheSameModel) {
       EXPECT_NO_THROW(tt::read_json(proj / "steps.json")) << "after kill " << kills;
     }
   }
-  EXPECT_EQ(kills, 20 - finished_early);
-  EXPECT_GE(kills, 15);
+  EXPECT_EQ(kills, 20) << finished_early << " starts finished before their moment";
   // The last start runs to the end: the finished stages are reused, the model is the same as
   // the uninterrupted run's, byte for byte, and no temporary file is left behind.
   const auto last = tt::test::run_cli("reconstruct " + cap.string() + " --out " + proj.string() + flags + " --json");
