@@ -58,6 +58,30 @@ TEST(StudioCli, HeadlessScreenshotAndBadInput) {
   EXPECT_NE(slurp(dir / "bad2.txt").find("bad_script.txt:2"), std::string::npos) << slurp(dir / "bad2.txt");
 }
 
+/// Starts `turntable studio --headless --script DIR/s.txt` with its output in `out`.
+pid_t start_scripted_studio(const tt::test::TempDir& dir, const fs::path& out, const char* size) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    setenv("XDG_CONFIG_HOME", (dir / "config").c_str(), 1);
+    execl(TT_TURNTABLE_EXE, TT_TURNTABLE_EXE, "studio", "--headless", "--size", size, "--script", (dir / "s.txt").c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+/// Waits until `text` appears in the file (at most 30 s).
+bool wait_for_text(const fs::path& out, const std::string& text) {
+  for (int i = 0; i < 600; ++i) {
+    if (slurp(out).find(text) != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
 TEST(StudioCli, KillingTheProcessMidJobLosesNoSavedEdit) {
   tt::test::TempDir dir;
   const auto demo = tt::test::make_demo(dir.path(), 12, 480, 360, "powell");
@@ -65,23 +89,10 @@ TEST(StudioCli, KillingTheProcessMidJobLosesNoSavedEdit) {
                            "\nmove_mode lengths\nselect_joint radius_l\ndrag_joint_image L 10 -6\n"
                            "print_joint radius_l\nstart_job track\nwait_ms 60000\n");
   const fs::path out = dir / "out.txt";
-  const pid_t pid = fork();
+  const pid_t pid = start_scripted_studio(dir, out, "1024x700");
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(fd, 1);
-    dup2(fd, 2);
-    setenv("XDG_CONFIG_HOME", (dir / "config").c_str(), 1);
-    execl(TT_TURNTABLE_EXE, TT_TURNTABLE_EXE, "studio", "--headless", "--size", "1024x700", "--script",
-          (dir / "s.txt").c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
   // Wait until the job runs, let it compute a little, then kill the process without warning.
-  bool started = false;
-  for (int i = 0; i < 600 && !started; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    started = slurp(out).find("job track started") != std::string::npos;
-  }
+  const bool started = wait_for_text(out, "job track started");
   std::this_thread::sleep_for(std::chrono::milliseconds(400));
   kill(pid, SIGKILL);
   int status = 0;
@@ -108,22 +119,9 @@ TEST(StudioCli, SigtermCancelsTheRunningJobAndClosesTheStudio) {
   const auto demo = tt::test::make_demo(dir.path(), 12, 480, 360, "powell");
   write(dir / "s.txt", "open " + demo.project.string() + "\nstart_job track\nwait_ms 120000\n");
   const fs::path out = dir / "out.txt";
-  const pid_t pid = fork();
+  const pid_t pid = start_scripted_studio(dir, out, "800x600");
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(fd, 1);
-    dup2(fd, 2);
-    setenv("XDG_CONFIG_HOME", (dir / "config").c_str(), 1);
-    execl(TT_TURNTABLE_EXE, TT_TURNTABLE_EXE, "studio", "--headless", "--size", "800x600", "--script", (dir / "s.txt").c_str(),
-          static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  bool started = false;
-  for (int i = 0; i < 600 && !started; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    started = slurp(out).find("job track started") != std::string::npos;
-  }
+  const bool started = wait_for_text(out, "job track started");
   std::this_thread::sleep_for(std::chrono::milliseconds(400));
   const auto t0 = std::chrono::steady_clock::now();
   kill(pid, SIGTERM);
