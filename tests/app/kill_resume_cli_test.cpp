@@ -7,7 +7,6 @@
 #include <csignal>
 #include <fstream>
 #include <iostream>
-#include <sstream>
 #include <thread>
 
 #include <fcntl.h>
@@ -40,13 +39,6 @@ pid_t start_reconstruct(const fs::path& cap, const fs::path& proj, const fs::pat
   _exit(127);
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
 TEST(KillResumeCli, KilledTwentyTimesTheProjectResumesToTheSameModel) {
   tt::test::TempDir dir;
   const fs::path cap = dir / "cap", ref = dir / "ref", proj = dir / "killed", log = dir / "log.txt";
@@ -70,7 +62,7 @@ TEST(KillResumeCli, KilledTwentyTimesTheProjectResumesToTheSameModel) {
     int status = 0;
     if (waitpid(pid, &status, WNOHANG) == pid) {
       ++finished_early;  // this start had little left to do: start over, the kill is still owed
-      ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << slurp(log);
+      ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << tt::read_file(log);
       fs::remove_all(proj);
       last_killed = false;
       continue;
@@ -94,8 +86,8 @@ TEST(KillResumeCli, KilledTwentyTimesTheProjectResumesToTheSameModel) {
     EXPECT_FALSE(rep["reused_steps"].empty()) << rep["ran_steps"].dump();
   }
   std::cout << "one run " << seconds << " s; " << kills << " kills, " << finished_early << " starts finished before their kill\n";
-  EXPECT_EQ(slurp(proj / "model.ply"), slurp(ref / "model.ply"));
-  EXPECT_EQ(slurp(proj / "model.glb").size(), slurp(ref / "model.glb").size());
+  EXPECT_EQ(tt::read_file(proj / "model.ply"), tt::read_file(ref / "model.ply"));
+  EXPECT_EQ(tt::read_file(proj / "model.glb").size(), tt::read_file(ref / "model.glb").size());
   for (const auto& e : fs::recursive_directory_iterator(proj))
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
 }
