@@ -33,12 +33,6 @@ std::vector<double> numbers_of(const std::string& line, bool& only_numbers) {
   return v;
 }
 
-void check_rank(const P34& P, const std::string& where) {
-  const Eigen::JacobiSVD<P34> svd(P);
-  const auto s = svd.singularValues();
-  if (!(s(2) > 1e-12 * s(0))) input_error(where + ": the projection matrix has rank < 3");
-}
-
 std::string trimmed(const std::string& s) {
   const auto a = s.find_first_not_of(" \t\r");
   if (a == std::string::npos) return "";
@@ -55,8 +49,18 @@ Eigen::Matrix4d rigid(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
 struct Decomposed {
   Eigen::Matrix3d K, R;
   Eigen::Vector3d t;
+  std::vector<double> distortion;
   cv::Mat image;
 };
+
+/// The distortion of an image flipped left to right (x -> -x in normalised coordinates): the
+/// terms odd in x change sign (p2, and the thin prism's s1 s2 that add to x).
+std::vector<double> mirrored_distortion(std::vector<double> d, const std::string& view) {
+  if (d.size() > 12) input_error("import: view \"" + view + "\": a tilted sensor's distortion cannot be mirrored");
+  if (d.size() >= 4) d[3] = -d[3];
+  if (d.size() == 12) d[8] = -d[8], d[9] = -d[9];
+  return d;
+}
 
 /// The point nearest every view's principal axis (where a ring of views looks).
 Eigen::Vector3d looked_at(const std::vector<P34>& Ps) {
@@ -140,7 +144,9 @@ std::vector<fs::path> image_listing(const fs::path& dir) {
 
 bool same_camera(const std::vector<Decomposed>& d) {
   for (const auto& v : d)
-    if (v.image.size() != d[0].image.size() || (v.K - d[0].K).cwiseAbs().maxCoeff() > 1e-6 * d[0].K(0, 0)) return false;
+    if (v.image.size() != d[0].image.size() || (v.K - d[0].K).cwiseAbs().maxCoeff() > 1e-6 * d[0].K(0, 0) ||
+        v.distortion != d[0].distortion)
+      return false;
   return true;
 }
 
@@ -150,10 +156,18 @@ capture::Camera camera_of(const std::string& name, const Decomposed& v) {
   c.width = v.image.cols;
   c.height = v.image.rows;
   c.K = v.K;
+  c.distortion = v.distortion;
   return c;
 }
 
 }  // namespace
+
+void check_projection_rank(const P34& P, const std::string& where) {
+  if (!P.allFinite()) input_error(where + ": the projection matrix holds a number that is not finite");
+  const Eigen::JacobiSVD<P34> svd(P);
+  const auto s = svd.singularValues();
+  if (!(s(2) > 1e-12 * s(0))) input_error(where + ": the projection matrix has rank < 3");
+}
 
 std::vector<ProjectionView> read_projection_matrices(const fs::path& file) {
   std::ifstream in(file);
@@ -169,7 +183,7 @@ std::vector<ProjectionView> read_projection_matrices(const fs::path& file) {
     bool numeric = false;
     const auto v = numbers_of(t, numeric);
     if (row < 0) {  // a view's name (its index or image)
-      views.push_back({t, P34::Zero()});
+      views.push_back({t, P34::Zero(), {}});
       row = 0;
       continue;
     }
@@ -178,7 +192,7 @@ std::vector<ProjectionView> read_projection_matrices(const fs::path& file) {
                   (numeric ? std::to_string(v.size()) : std::string("text")));
     for (int c = 0; c < 4; ++c) views.back().P(row, c) = v[static_cast<size_t>(c)];
     if (++row == 3) {
-      check_rank(views.back().P, where);
+      check_projection_rank(views.back().P, where);
       row = -1;
     }
   }
@@ -221,8 +235,8 @@ std::vector<ProjectionView> read_middlebury_par(const fs::path& file) {
     const Eigen::Vector3d tv(v[18], v[19], v[20]);
     P34 P;
     P << K * R, K * tv;
-    check_rank(P, where);
-    views.push_back({name, P});
+    check_projection_rank(P, where);
+    views.push_back({name, P, {}});
   }
   if (count < 0) input_error(file.string() + ": empty");
   if (static_cast<long>(views.size()) != count)
@@ -272,6 +286,7 @@ ImportReport import_views(const std::vector<ProjectionView>& views, const fs::pa
   for (size_t i = 0; i < views.size(); ++i) {
     Ps.push_back(views[i].P);
     d[i].image = image_for(views[i], i, images_dir, listing);
+    d[i].distortion = views[i].distortion;
   }
   const Eigen::Vector3d X = looked_at(Ps);
   int behind = 0;
@@ -288,6 +303,7 @@ ImportReport import_views(const std::vector<ProjectionView>& views, const fs::pa
       F(0, 2) = d[i].image.cols - 1;
       Ps[i] = F * Ps[i];
       cv::flip(d[i].image, d[i].image, 1);
+      d[i].distortion = mirrored_distortion(d[i].distortion, views[i].name);
     }
     decompose_projection(Ps[i], d[i].K, d[i].R, d[i].t);
   }

@@ -23,7 +23,11 @@ namespace fs = std::filesystem;
 struct ProjectionView {
   std::string name;                 // as the file names it (an image file name or an index)
   Eigen::Matrix<double, 3, 4> P;
+  std::vector<double> distortion;   // OpenCV's coefficients where the file gives them
 };
+
+/// InputError "<where>: the projection matrix has rank < 3" for a P that projects no image.
+void check_projection_rank(const Eigen::Matrix<double, 3, 4>& P, const std::string& where);
 
 /// InputError naming the file and line for a malformed entry (a row without 4 numbers, a
 /// missing row, a P of rank < 3).

@@ -1,16 +1,20 @@
 // Importing published multi-view sets: a ring of views written as P-matrix text and as
 // Middlebury par files comes back as a capture that projects every point where the P did; a
 // left-handed set comes back with flipped images; malformed files are named with their line.
+// The same for OpenCV FileStorage files (YAML and XML; K R T, rvec, or P per view).
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <random>
 
 #include <Eigen/Geometry>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/calib/import_views.hpp"
+#include "core/calib/opencv_views.hpp"
 #include "core/util/error.hpp"
 #include "tests/test_support.hpp"
 
@@ -46,7 +50,7 @@ Ring ring(int n, const fs::path& images) {
     P << g.K * R, g.K * g.t.back();
     char name[32];
     std::snprintf(name, sizeof name, "view%02d.png", i);
-    g.views.push_back({name, (i % 2 ? -2.5 : 1.0) * P});  // P's overall sign is free
+    g.views.push_back({name, (i % 2 ? -2.5 : 1.0) * P, {}});  // P's overall sign is free
     cv::Mat img(480, 640, CV_8UC3, cv::Scalar(10 * i, 50, 200));
     cv::circle(img, {100, 100}, 20, cv::Scalar(255, 255, 255), cv::FILLED);  // marks left from right
     cv::imwrite((images / name).string(), img);
@@ -167,4 +171,107 @@ TEST(ImportViews, MalformedFilesAreNamedWithTheirLine) {
   EXPECT_NE(error_of("1\n" + line + "\n", true).find("f.txt:2: expected a name and 21 numbers"), std::string::npos);
   const std::string identity = "a.png 1 0 0 0 1 0 0 0 1 1 0 0 0 1 0 0 0 1 0 0 1";
   EXPECT_NE(error_of("2\n" + identity + "\n", true).find("says 2 views, holds 1"), std::string::npos);
+}
+
+TEST(ImportViews, OpenCvYamlAndXmlRoundTrip) {
+  test::TempDir tmp;
+  Ring g = ring(10, tmp / "images");
+  const std::vector<double> dist{-0.21, 0.05, 0.001, -0.002, 0.01};
+  for (auto& v : g.views) v.distortion = dist;
+  for (const char* file : {"views.yml", "views.xml"}) {
+    write_opencv_views(tmp / file, g.views);
+    const auto views = read_opencv_views(tmp / file);
+    ASSERT_EQ(views.size(), g.views.size());
+    EXPECT_EQ(views[4].name, "view04.png");
+    EXPECT_EQ(views[4].distortion, dist);
+    const fs::path out = tmp / (std::string("cap_") + file);
+    const ImportReport rep = import_views(views, tmp / "images", out);
+    EXPECT_TRUE(rep.one_camera);
+    EXPECT_TRUE(rep.ring);
+    const capture::Capture cap = capture::read_capture(out);
+    ASSERT_EQ(cap.cameras.size(), 1u);
+    EXPECT_EQ(cap.cameras[0].distortion, dist);
+    // Without distortion the capture's K [R|t] must project as each view's P did.
+    capture::Capture pinhole = cap;
+    pinhole.cameras[0].distortion.clear();
+    const double w = worst_px(views, pinhole, rep);
+    std::printf("%s: worst reprojection difference %.2e px\n", file, w);
+    EXPECT_LT(w, 0.01);
+  }
+}
+
+TEST(ImportViews, OpenCvViewsTakeRvecOrPAndAMirroredSetFlipsTheDistortion) {
+  test::TempDir tmp;
+  Ring g = ring(6, tmp / "images");
+  {
+    cv::FileStorage fs((tmp / "mixed.yml").string(), cv::FileStorage::WRITE);
+    fs << "views" << "[";
+    for (size_t i = 0; i < g.views.size(); ++i) {
+      cv::Mat P;
+      Eigen::Matrix3d F = Eigen::Matrix3d::Identity();  // a left-handed set: image x mirrored
+      F(0, 0) = -1;
+      F(0, 2) = 639;
+      const P34 Pm = F * g.views[i].P;
+      cv::eigen2cv(Pm, P);
+      fs << "{" << "name" << g.views[i].name << "P" << P;
+      fs << "D" << cv::Mat(std::vector<double>{0.1, 0.0, 0.003, 0.004}).t() << "}";
+    }
+    fs << "]";
+  }
+  const auto views = read_opencv_views(tmp / "mixed.yml");
+  const ImportReport rep = import_views(views, tmp / "images", tmp / "cap");
+  EXPECT_TRUE(rep.mirrored);
+  const capture::Capture cap = capture::read_capture(tmp / "cap");
+  EXPECT_EQ(cap.cameras[0].distortion, (std::vector<double>{0.1, 0.0, 0.003, -0.004}));
+  // rvec and tvec, as solvePnP returns them, give the same P as R and T.
+  {
+    cv::FileStorage fs((tmp / "rvec.yml").string(), cv::FileStorage::WRITE);
+    cv::Mat K, R, r, t;
+    cv::eigen2cv(g.K, K);
+    cv::eigen2cv(g.R[2], R);
+    cv::eigen2cv(g.t[2], t);
+    cv::Rodrigues(R, r);
+    fs << "views" << "[" << "{" << "K" << K << "rvec" << r << "tvec" << t << "}" << "]";
+  }
+  const auto rv = read_opencv_views(tmp / "rvec.yml");
+  ASSERT_EQ(rv.size(), 1u);
+  EXPECT_EQ(rv[0].name, "0");
+  const P34 want = g.views[2].P;
+  EXPECT_LT((rv[0].P - want).cwiseAbs().maxCoeff(), 1e-9 * want.cwiseAbs().maxCoeff());
+}
+
+TEST(ImportViews, MalformedOpenCvFilesNameTheViewAndKey) {
+  test::TempDir tmp;
+  const auto error_of = [&](const std::string& text) {
+    std::ofstream(tmp / "f.yml") << "%YAML:1.0\n---\n" << text;
+    try {
+      read_opencv_views(tmp / "f.yml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string K = "camera_matrix: !!opencv-matrix {rows: 3, cols: 3, dt: d, data: [800, 0, 320, 0, 800, 240, 0, 0, 1]}";
+  const std::string R = "R: !!opencv-matrix {rows: 3, cols: 3, dt: d, data: [1, 0, 0, 0, 1, 0, 0, 0, 1]}";
+  const std::string T = "T: !!opencv-matrix {rows: 3, cols: 1, dt: d, data: [0, 0, 2]}";
+  EXPECT_NE(error_of("cameras: []\n").find("no \"views\" sequence"), std::string::npos);
+  EXPECT_NE(error_of("views:\n  - {name: a.png, " + R + ", " + T + "}\n").find("view 0 (\"a.png\"): neither \"P\" nor"),
+            std::string::npos);
+  EXPECT_NE(error_of("views:\n  - {" + K + ", " + T + "}\n").find("no rotation"), std::string::npos);
+  EXPECT_NE(error_of("views:\n  - {" + K + ", " + R + "}\n").find("no translation"), std::string::npos);
+  EXPECT_NE(error_of("views:\n  - {" + K + ", R: !!opencv-matrix {rows: 3, cols: 3, dt: d, data: [2, 0, 0, 0, 1, 0, 0, 0, 1]}, " +
+                     T + "}\n")
+                .find("R is not a rotation"),
+            std::string::npos);
+  EXPECT_NE(error_of("views:\n  - {P: !!opencv-matrix {rows: 3, cols: 4, dt: d, data: [1, 0, 0, 0, 0, 1, 0, 0, 0, 2, 0, 0]}}\n")
+                .find("rank < 3"),
+            std::string::npos);
+  EXPECT_NE(error_of("views:\n  - {P: !!opencv-matrix {rows: 3, cols: 3, dt: d, data: [1, 0, 0, 0, 1, 0, 0, 0, 1]}}\n")
+                .find("P is 3x3, expected 3x4"),
+            std::string::npos);
+  EXPECT_NE(error_of("views:\n  - {" + K + ", " + R + ", " + T +
+                     ", D: !!opencv-matrix {rows: 1, cols: 3, dt: d, data: [0, 0, 0]}}\n")
+                .find("3 distortion coefficients"),
+            std::string::npos);
+  EXPECT_NE(error_of("views: [ {P: [1, 2]} ]\n").find("\"P\" is not a matrix"), std::string::npos);
 }

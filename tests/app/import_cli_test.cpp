@@ -1,0 +1,137 @@
+// `turntable import` end to end: a synthetic capture's frames made into lossless videos (with
+// extra frames and one camera started late) or left as photo folders come back as the same
+// images and poses; bad input exits 2 with one line naming the file, and writes nothing.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "core/capture/capture.hpp"
+#include "core/util/file_io.hpp"
+#include "tests/test_support.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using tt::test::run_cli;
+
+/// A 4-frame synthetic capture (small, ideal rendering) and its rig: capture.json alone.
+fs::path small_capture(const tt::test::TempDir& tmp) {
+  const fs::path cap = tmp / "cap";
+  const auto r = run_cli("synth --frames 4 --size 160x120 --quiet --out " + cap.string());
+  EXPECT_EQ(r.status, 0) << r.out;
+  fs::create_directories(tmp / "rig");
+  fs::copy_file(cap / "capture.json", tmp / "rig" / "capture.json");
+  return cap;
+}
+
+/// Writes camera c's frames as an FFV1 video: `lead` blank frames, then each frame followed by
+/// a blank one (so that every second video frame is a capture frame).
+void write_video(const tt::capture::Capture& cap, int c, int lead, const fs::path& file) {
+  const auto& cam = cap.cameras[static_cast<size_t>(c)];
+  cv::VideoWriter w(file.string(), cv::VideoWriter::fourcc('F', 'F', 'V', '1'), 25, {cam.width, cam.height}, true);
+  ASSERT_TRUE(w.isOpened());
+  const cv::Mat blank(cam.height, cam.width, CV_8UC3, cv::Scalar(0, 0, 0));
+  for (int k = 0; k < lead; ++k) w.write(blank);
+  for (size_t t = 0; t < cap.frames.size(); ++t) {
+    w.write(cap.load_image(c, static_cast<int>(t)));
+    w.write(blank);
+  }
+}
+
+void expect_same_capture(const fs::path& a, const fs::path& b) {
+  const auto ca = tt::capture::read_capture(a), cb = tt::capture::read_capture(b);
+  ASSERT_EQ(ca.cameras.size(), cb.cameras.size());
+  ASSERT_EQ(ca.frames.size(), cb.frames.size());
+  for (size_t t = 0; t < ca.frames.size(); ++t)
+    EXPECT_LT((ca.frames[t].table_to_world - cb.frames[t].table_to_world).cwiseAbs().maxCoeff(), 1e-12);
+  for (size_t c = 0; c < ca.cameras.size(); ++c) {
+    EXPECT_EQ(ca.cameras[c].name, cb.cameras[c].name);
+    EXPECT_LT((ca.cameras[c].K - cb.cameras[c].K).cwiseAbs().maxCoeff(), 1e-9);
+    for (size_t t = 0; t < ca.frames.size(); ++t) {
+      const cv::Mat ia = ca.load_image(static_cast<int>(c), static_cast<int>(t));
+      const cv::Mat ib = cb.load_image(static_cast<int>(c), static_cast<int>(t));
+      ASSERT_EQ(ia.size(), ib.size());
+      EXPECT_EQ(cv::norm(ia, ib, cv::NORM_INF), 0.0) << ca.cameras[c].name << " frame " << t;
+    }
+  }
+}
+
+}  // namespace
+
+TEST(ImportCli, VideosOfACaptureImportBackToTheSameImages) {
+  tt::test::TempDir tmp;
+  const fs::path cap_dir = small_capture(tmp);
+  const auto cap = tt::capture::read_capture(cap_dir);
+  std::string args = "import --rig " + (tmp / "rig").string() + " --every 2 --offset R=1 --json --quiet";
+  for (size_t c = 0; c < cap.cameras.size(); ++c) {
+    const std::string name = cap.cameras[c].name;
+    const fs::path file = tmp / (name + ".avi");
+    write_video(cap, static_cast<int>(c), name == "R" ? 1 : 0, file);  // R started one frame late
+    args += " --video " + name + "=" + file.string();
+  }
+  const auto r = run_cli(args + " --out " + (tmp / "back").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["frames"], 4);
+  expect_same_capture(cap_dir, tmp / "back");
+  EXPECT_FALSE(fs::exists(tmp / "back.partial"));
+}
+
+TEST(ImportCli, PhotoFoldersImportWithAConstantStep) {
+  tt::test::TempDir tmp;
+  const fs::path cap_dir = small_capture(tmp);
+  std::string args = "import --rig " + (tmp / "rig" / "capture.json").string() + " --quiet";
+  for (const char* c : {"L", "R", "H"}) args += std::string(" --photos ") + c + "=" + (cap_dir / "images" / c).string();
+  ASSERT_EQ(run_cli(args + " --out " + (tmp / "back").string()).status, 0);
+  expect_same_capture(cap_dir, tmp / "back");
+  // The same photos with a constant step instead of the rig's poses: frame t turned t x 12 degrees.
+  const auto s = run_cli(args + " --step-deg 12 --out " + (tmp / "stepped").string());
+  ASSERT_EQ(s.status, 0) << s.out;
+  const auto back = tt::capture::read_capture(tmp / "stepped");
+  EXPECT_NEAR(back.frames[3].table_to_world(0, 0), std::cos(36.0 * M_PI / 180.0), 1e-12);
+}
+
+TEST(ImportCli, BadStreamsAndSetsExitTwoNamingTheFileAndWriteNothing) {
+  tt::test::TempDir tmp;
+  const fs::path cap_dir = small_capture(tmp);
+  const std::string rig = " --rig " + (tmp / "rig").string() + " --quiet --out " + (tmp / "out").string();
+  const auto expect_refused = [&](const std::string& args, const std::string& says) {
+    const auto r = run_cli("import " + args);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.out;
+    EXPECT_NE(r.out.find(says), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(tmp / "out")) << args;
+    EXPECT_FALSE(fs::exists(tmp / "out.partial")) << args;
+  };
+  std::ofstream(tmp / "broken.mp4") << "not a video";
+  const std::string photos = " --photos R=" + (cap_dir / "images/R").string() + " --photos H=" + (cap_dir / "images/H").string();
+  expect_refused("--video L=" + (tmp / "broken.mp4").string() + photos + rig, "broken.mp4: cannot be opened as a video");
+  // Camera L with one photo fewer than R and H.
+  fs::create_directories(tmp / "L3");
+  for (int t = 0; t < 3; ++t) {
+    char f[16];
+    std::snprintf(f, sizeof f, "%04d.png", t);
+    fs::copy_file(cap_dir / "images/L" / f, tmp / "L3" / f);
+  }
+  expect_refused("--photos L=" + (tmp / "L3").string() + photos + rig, "L3: 4 frames wanted, the stream holds 3 (the rig has 4 turntable poses)");
+  expect_refused("--photos L=" + (cap_dir / "images/L").string() + " --photos R=" + (tmp / "L3").string() +
+                     " --photos H=" + (cap_dir / "images/H").string() + " --frames 3 --step-deg 12" + rig,
+                 "different frame counts");
+  expect_refused("--photos L=" + (cap_dir / "images/L").string() + " --photos H=" + (cap_dir / "images/H").string() + rig,
+                 "camera R of the rig has no stream");
+  // Published sets: a P of rank < 3, a par line with 20 numbers.
+  std::ofstream(tmp / "P.txt") << "0000.png\n1 0 0 0\n0 1 0 0\n2 0 0 0\n";
+  expect_refused("--pmatrices " + (tmp / "P.txt").string() + " --images " + (cap_dir / "images/L").string() + " --out " +
+                     (tmp / "out").string(),
+                 "P.txt:4: the projection matrix has rank < 3");
+  std::string par = "1\n0000.png";
+  for (int i = 0; i < 20; ++i) par += " 1";
+  std::ofstream(tmp / "set_par.txt") << par << "\n";
+  expect_refused("--middlebury " + (tmp / "set_par.txt").string() + " --images " + (cap_dir / "images/L").string() +
+                     " --out " + (tmp / "out").string(),
+                 "set_par.txt:2: expected a name and 21 numbers");
+}
