@@ -7,6 +7,7 @@
 
 #include "app/command.hpp"
 #include "core/calib/calibrate.hpp"
+#include "core/calib/rig.hpp"
 #include "core/calib/turntable.hpp"
 #include "core/util/file_io.hpp"
 #include "core/util/error.hpp"
@@ -175,6 +176,61 @@ int run_turntable(const TurntableArgs& a) {
   return 0;
 }
 
+
+struct RigArgs {
+  std::vector<std::string> cameras, stereo, holdout;
+  std::string turntable, out;
+  bool json = false;
+};
+
+/// "NAME=PATH" split at the first '='.
+std::pair<std::string, std::string> named_path(const std::string& s, const char* option) {
+  const auto eq = s.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == s.size())
+    tt::input_error(std::string("calibrate rig: ") + option + " \"" + s + "\": expected CAMERA=FILE");
+  return {s.substr(0, eq), s.substr(eq + 1)};
+}
+
+int run_rig(const RigArgs& a) {
+  std::vector<tt::calib::RigCamera> cams;
+  for (const auto& c : a.cameras) {
+    const auto [name, file] = named_path(c, "--camera");
+    tt::calib::RigCamera rc;
+    rc.name = name;
+    rc.intrinsics = tt::calib::read_intrinsics(file);
+    for (const auto& h : a.holdout)
+      if (h == name) rc.role = tt::capture::CameraRole::kHoldout;
+    cams.push_back(rc);
+  }
+  if (cams.empty()) tt::input_error("calibrate rig: give --camera NAME=INTRINSICS.yml for every camera (the turntable's first)");
+  for (const auto& s : a.stereo) {
+    const auto [name, file] = named_path(s, "--stereo");
+    size_t i = 1;
+    while (i < cams.size() && cams[i].name != name) ++i;
+    if (i == cams.size()) tt::input_error("calibrate rig: --stereo " + s + ": no other --camera " + name);
+    cams[i].from_table_camera = tt::calib::read_stereo_pose(file);
+  }
+  for (size_t i = 1; i < cams.size(); ++i)
+    if (cams[i].from_table_camera.isIdentity())
+      tt::input_error("calibrate rig: camera " + cams[i].name + " has no pose: --stereo " + cams[i].name + "=STEREO.yml (its pose from " +
+                      cams[0].name + "'s)");
+  Eigen::Matrix4d w2c;
+  std::vector<tt::capture::Frame> frames;
+  tt::calib::read_turntable_file(a.turntable, w2c, frames);
+  tt::capture::Capture rig = tt::calib::assemble_rig(cams, w2c, frames);
+  if (fs::exists(fs::path(a.out) / "capture.json")) tt::input_error(a.out + ": a capture is there already");
+  fs::create_directories(a.out);
+  rig.root = a.out;
+  tt::capture::write_capture_json(rig);
+  if (a.json) {
+    std::cout << tt::capture::capture_to_json(rig).dump(2) << "\n";
+    return 0;
+  }
+  std::printf("%zu cameras, %zu table poses -> %s (import its streams with turntable import --rig %s)\n", rig.cameras.size(),
+              rig.frames.size(), (fs::path(a.out) / "capture.json").c_str(), a.out.c_str());
+  return 0;
+}
+
 tt::app::Registrar reg(
     "calibrate", "Calibrate cameras and the turntable from pictures of a chessboard or ChArUco board",
     [](CLI::App& sub) -> tt::app::RunFn {
@@ -214,7 +270,19 @@ tt::app::Registrar reg(
       tb->add_flag("--constant-step", ta->opt.constant_step, "Fit one constant angular step");
       tb->add_flag("--json", ta->json, "Print the result as JSON");
       tb->add_flag("--quiet", ta->quiet, "No progress output");
-      return [ia, sa, ta, in, st, tb]() -> int {
+      auto ra = std::make_shared<RigArgs>();
+      CLI::App* rg = sub.add_subcommand("rig", "A rig without images (capture.json) from the cameras' calibrations");
+      rg->add_option("--camera", ra->cameras, "NAME=INTRINSICS.yml, every camera; the first is the one the turntable file calibrated")
+          ->required();
+      rg->add_option("--stereo", ra->stereo, "NAME=STEREO.yml: that camera's pose from the first's (calibrate stereo, first camera as left)");
+      rg->add_option("--holdout", ra->holdout, "Cameras that only judge the result (held out of the reconstruction)");
+      rg->add_option("--turntable", ra->turntable, "The first camera's turntable calibration (calibrate turntable --out)")
+          ->required()
+          ->check(CLI::ExistingFile);
+      rg->add_option("--out", ra->out, "Rig folder to write (its capture.json)")->required();
+      rg->add_flag("--json", ra->json, "Print the rig's capture.json");
+      return [ia, sa, ta, ra, in, st, tb, rg]() -> int {
+        if (rg->parsed()) return run_rig(*ra);
         if (in->parsed()) return run_intrinsics(*ia);
         if (st->parsed()) return run_stereo(*sa);
         if (tb->parsed()) return run_turntable(*ta);

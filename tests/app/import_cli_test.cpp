@@ -5,11 +5,15 @@
 
 #include <fstream>
 
+#include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
+#include <opencv2/core/eigen.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "core/calib/calibrate.hpp"
+#include "core/calib/turntable.hpp"
 #include "core/capture/capture.hpp"
 #include "core/util/file_io.hpp"
 #include "tests/test_support.hpp"
@@ -134,4 +138,60 @@ TEST(ImportCli, BadStreamsAndSetsExitTwoNamingTheFileAndWriteNothing) {
   expect_refused("--middlebury " + (tmp / "set_par.txt").string() + " --images " + (cap_dir / "images/L").string() +
                      " --out " + (tmp / "out").string(),
                  "set_par.txt:2: expected a name and 21 numbers");
+}
+
+TEST(ImportCli, ARigFromCalibrationFilesPlacesEveryCameraAndTakesItsStreams) {
+  tt::test::TempDir tmp;
+  const fs::path cap_dir = small_capture(tmp);
+  const auto cap = tt::capture::read_capture(cap_dir);
+  // The calibration files a real rig would have: intrinsics per camera, stereo poses from L,
+  // and L's turntable calibration.
+  const auto intrinsics_of = [](const tt::capture::Camera& c) {
+    tt::calib::Intrinsics in;
+    in.size = {c.width, c.height};
+    cv::eigen2cv(c.K, in.K);
+    in.dist = cv::Mat::zeros(1, 5, CV_64F);
+    return in;
+  };
+  std::string args = "calibrate rig --turntable " + (tmp / "table.json").string() + " --holdout H --out " + (tmp / "rig2").string();
+  for (const auto& c : cap.cameras) {
+    tt::calib::write_intrinsics(tmp / (c.name + ".yml"), intrinsics_of(c));
+    args += " --camera " + c.name + "=" + (tmp / (c.name + ".yml")).string();
+    if (c.name == "L") continue;
+    tt::calib::StereoResult st;
+    st.left = intrinsics_of(cap.cameras[0]);
+    st.right = intrinsics_of(c);
+    const Eigen::Matrix4d rel = c.world_to_camera * cap.cameras[0].world_to_camera.inverse();
+    cv::eigen2cv(Eigen::Matrix3d(rel.topLeftCorner<3, 3>()), st.R);
+    cv::eigen2cv(Eigen::Vector3d(rel.topRightCorner<3, 1>()), st.T);
+    tt::calib::write_stereo(tmp / ("L" + c.name + ".yml"), st);
+    args += " --stereo " + c.name + "=" + (tmp / ("L" + c.name + ".yml")).string();
+  }
+  ASSERT_EQ(cap.cameras[0].name, "L");
+  nlohmann::json table = {{"world_to_camera", nlohmann::json::array()}, {"frames", nlohmann::json::array()}};
+  for (int r = 0; r < 4; ++r) table["world_to_camera"].push_back({cap.cameras[0].world_to_camera(r, 0), cap.cameras[0].world_to_camera(r, 1),
+                                                                   cap.cameras[0].world_to_camera(r, 2), cap.cameras[0].world_to_camera(r, 3)});
+  for (const auto& f : cap.frames) {
+    nlohmann::json rows = nlohmann::json::array();
+    for (int r = 0; r < 4; ++r) rows.push_back({f.table_to_world(r, 0), f.table_to_world(r, 1), f.table_to_world(r, 2), f.table_to_world(r, 3)});
+    table["frames"].push_back({{"table_to_world", rows}});
+  }
+  tt::write_json_atomic(tmp / "table.json", table);
+  const auto r = run_cli(args);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto rig = tt::capture::read_capture(tmp / "rig2");
+  ASSERT_EQ(rig.cameras.size(), cap.cameras.size());
+  for (size_t c = 0; c < cap.cameras.size(); ++c) {
+    EXPECT_LT((rig.cameras[c].world_to_camera - cap.cameras[c].world_to_camera).cwiseAbs().maxCoeff(), 1e-9) << cap.cameras[c].name;
+    EXPECT_EQ(rig.cameras[c].is_holdout(), cap.cameras[c].is_holdout());
+  }
+  std::string imp = "import --rig " + (tmp / "rig2").string() + " --quiet --out " + (tmp / "back").string();
+  for (const char* c : {"L", "R", "H"}) imp += std::string(" --photos ") + c + "=" + (cap_dir / "images" / c).string();
+  ASSERT_EQ(run_cli(imp).status, 0);
+  expect_same_capture(cap_dir, tmp / "back");
+  // A camera without its pose from L is refused.
+  const auto bad = run_cli("calibrate rig --camera L=" + (tmp / "L.yml").string() + " --camera R=" + (tmp / "R.yml").string() +
+                           " --turntable " + (tmp / "table.json").string() + " --out " + (tmp / "rig3").string());
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.out.find("camera R has no pose"), std::string::npos) << bad.out;
 }
