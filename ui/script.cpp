@@ -40,7 +40,9 @@ const std::map<std::string, std::pair<int, int>>& arity() {
       {"reset_skeleton", {0, 0}}, {"ask_cancel_job", {0, 0}}, {"close_window", {0, 0}},
       {"wait_closed", {1, 1}},   {"wait_file", {2, 2}},     {"assert_source", {1, 1}},   {"export_option", {2, 2}}, {"export", {0, 0}},
       // joint placement (issue 24, item 2)
-      {"mirror", {1, 1}},        {"snap", {1, 1}},          {"print_joints", {0, 0}}};
+      {"mirror", {1, 1}},        {"snap", {1, 1}},          {"print_joints", {0, 0}},
+      {"new_capture", {0, 0}},   {"new_capture_set", {2, 2}}, {"new_capture_page", {1, 1}},
+      {"new_capture_run", {1, 2}}, {"new_capture_wait", {0, 1}}};
   return a;
 }
 
@@ -416,6 +418,7 @@ bool ScriptRunner::before_frame() {
       continue;
     }
     if (int r = step_checks(c); r >= 0) return r > 0;
+    if (int r = step_new_capture(c); r >= 0) return r > 0;
     if (n == "quit") {
       pc_ = cmds_.size();
       return false;

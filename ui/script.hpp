@@ -42,6 +42,14 @@
 //   export                         the dialog's Export button (asks before overwriting)
 //   wait_file REL TIMEOUT_MS       until the project folder holds REL (a stage's output)
 //   wait_closed TIMEOUT_MS         until the studio's window has closed (ends the script)
+//   new_capture                    File > New capture (a fresh draft, first page)
+//   new_capture_set FIELD VALUE    a field of the wizard (NewCaptureDraft::set: rig, board,
+//                                  camera.0.stream, camera.1.stereo, out, ...)
+//   new_capture_page streams|calibration|frames|write
+//   new_capture_run STEP [ARG]     the wizard's buttons: inspect, calibrate_intrinsics CAMERA,
+//                                  calibrate_turntable, assemble, preview FRAME, write
+//   new_capture_wait [TIMEOUT_MS]  until the step has ended; fails with its error; prints what
+//                                  it found (a write then opens the capture)
 //   quit
 #include <chrono>
 #include <iosfwd>
@@ -85,6 +93,7 @@ class ScriptRunner {
   void next();
   int step_checks(const ScriptCommand& c);
   int step_joints(const ScriptCommand& c);
+  int step_new_capture(const ScriptCommand& c);
   bool drag(const std::string& view, double dx, double dy);
 
   Studio& studio_;

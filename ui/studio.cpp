@@ -35,6 +35,7 @@ Studio::Studio(Host& host) : host_(host) {
   overlay_program_ = render::compile_program(shaders::ui_overlay_vs, shaders::ui_overlay_fs, "ui_overlay");
   glGenVertexArrays(1, &empty_vao_);
   jobs_.set_wake([&host] { host.wake(); });
+  new_capture_.set_wake([&host] { host.wake(); });
   host_.set_reserved_keys({GLFW_KEY_LEFT, GLFW_KEY_RIGHT, GLFW_KEY_HOME, GLFW_KEY_END, GLFW_KEY_SPACE});
   std::snprintf(export_path_, sizeof export_path_, "%s", "");
 }
@@ -450,6 +451,7 @@ bool Studio::frame(cv::Mat* capture_out) {
   draw_menu();
   draw_layout();
   if (auto chosen = browser_.draw(recent_)) open(*chosen);
+  if (auto made = new_capture_.draw()) open(*made);
   draw_export_dialog();
   draw_question();
   const auto t_draw = Clock::now();
@@ -481,7 +483,7 @@ bool Studio::frame(cv::Mat* capture_out) {
 double Studio::idle_wait_s() const {
   if (drag_.handle >= 0 || ImGui::IsAnyMouseDown() || !cache_.idle() || gt_pending_.valid()) return 0;
   if (playing_ && frame_count() > 1) return std::max(0.0, 1.0 / std::max(1.f, play_fps_) - play_accum_);
-  if (jobs_.running() || closing_) return 0.5;
+  if (jobs_.running() || closing_ || new_capture_.busy()) return 0.5;
   if (ImGui::GetIO().WantTextInput) return 0.5;  // the text cursor blinks
   return 2.0;
 }
@@ -567,6 +569,7 @@ void Studio::handle_close_request() {
 void Studio::draw_menu() {
   if (!ImGui::BeginMainMenuBar()) return;
   if (ImGui::BeginMenu("File")) {
+    if (ImGui::MenuItem("New capture...", nullptr, false, !new_capture_.busy())) new_capture_.open();
     if (ImGui::MenuItem("Open...", "Ctrl+O")) browser_.open(project_ ? project_->root.parent_path() : fs::current_path());
     if (ImGui::BeginMenu("Open recent", !recent_.entries().empty())) {
       for (const auto& r : recent_.entries())

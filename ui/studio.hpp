@@ -26,6 +26,7 @@
 #include "ui/host.hpp"
 #include "ui/image_cache.hpp"
 #include "ui/job_runner.hpp"
+#include "ui/new_capture_wizard.hpp"
 #include "ui/skeleton_editor.hpp"
 #include "ui/studio_jobs.hpp"
 #include "ui/view_math.hpp"
@@ -128,6 +129,9 @@ class Studio {
   const std::vector<double>& frame_times() const { return frame_times_; }
   /// True when the image views of the current frame are decoded and shown.
   bool views_ready() const;
+
+  /// File > New capture: the wizard that makes a capture from a rig's streams and calibrations.
+  NewCaptureWizard& new_capture() { return new_capture_; }
 
   /// Closes without asking: a running job is cancelled first and the studio closes once it has
   /// stopped (the signal path; the window's close button asks).
@@ -262,6 +266,7 @@ class Studio {
   // panels
   RecentList recent_;
   FileBrowser browser_;
+  NewCaptureWizard new_capture_;
   bool show_export_ = false;
   int export_format_ = 0, export_texture_size_ = 1024;
   bool export_animation_ = true, export_texture_ = true;

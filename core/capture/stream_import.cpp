@@ -184,7 +184,11 @@ std::vector<int> select_frames(const FrameSelection& sel, int stream_frames, dou
 
 StreamImportReport import_streams(const fs::path& rig_path, const StreamImportOptions& opt, const fs::path& out,
                                   const JobContext& ctx) {
-  Capture rig = read_capture(rig_folder(rig_path));
+  return import_streams(read_capture(rig_folder(rig_path)), opt, out, ctx);
+}
+
+StreamImportReport import_streams(const Capture& rig, const StreamImportOptions& opt, const fs::path& out,
+                                  const JobContext& ctx) {
   if (fs::exists(out / "capture.json")) input_error(out.string() + ": a capture is there already");
   if (fs::exists(out) && !fs::is_empty(out)) input_error(out.string() + ": not an empty folder");
   const auto src = source_of_cameras(rig, opt.sources);

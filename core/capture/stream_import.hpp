@@ -77,5 +77,8 @@ std::vector<int> select_frames(const FrameSelection& sel, int stream_frames, dou
 /// another size than its camera's, a frame count unlike the rig's.
 StreamImportReport import_streams(const fs::path& rig, const StreamImportOptions& opt, const fs::path& out,
                                   const JobContext& ctx = {});
+/// The same with the rig given (its root is not read).
+StreamImportReport import_streams(const Capture& rig, const StreamImportOptions& opt, const fs::path& out,
+                                  const JobContext& ctx = {});
 
 }  // namespace tt::capture

@@ -5,17 +5,13 @@
 
 #include <fstream>
 
-#include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
-#include <opencv2/core/eigen.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/videoio.hpp>
 
-#include "core/calib/calibrate.hpp"
-#include "core/calib/turntable.hpp"
 #include "core/capture/capture.hpp"
 #include "core/util/file_io.hpp"
+#include "tests/rig_files.hpp"
 #include "tests/test_support.hpp"
 
 namespace {
@@ -31,20 +27,6 @@ fs::path small_capture(const tt::test::TempDir& tmp) {
   fs::create_directories(tmp / "rig");
   fs::copy_file(cap / "capture.json", tmp / "rig" / "capture.json");
   return cap;
-}
-
-/// Writes camera c's frames as an FFV1 video: `lead` blank frames, then each frame followed by
-/// a blank one (so that every second video frame is a capture frame).
-void write_video(const tt::capture::Capture& cap, int c, int lead, const fs::path& file) {
-  const auto& cam = cap.cameras[static_cast<size_t>(c)];
-  cv::VideoWriter w(file.string(), cv::VideoWriter::fourcc('F', 'F', 'V', '1'), 25, {cam.width, cam.height}, true);
-  ASSERT_TRUE(w.isOpened());
-  const cv::Mat blank(cam.height, cam.width, CV_8UC3, cv::Scalar(0, 0, 0));
-  for (int k = 0; k < lead; ++k) w.write(blank);
-  for (size_t t = 0; t < cap.frames.size(); ++t) {
-    w.write(cap.load_image(c, static_cast<int>(t)));
-    w.write(blank);
-  }
 }
 
 void expect_same_capture(const fs::path& a, const fs::path& b) {
@@ -75,7 +57,7 @@ TEST(ImportCli, VideosOfACaptureImportBackToTheSameImages) {
   for (size_t c = 0; c < cap.cameras.size(); ++c) {
     const std::string name = cap.cameras[c].name;
     const fs::path file = tmp / (name + ".avi");
-    write_video(cap, static_cast<int>(c), name == "R" ? 1 : 0, file);  // R started one frame late
+    tt::test::write_stream_video(cap, static_cast<int>(c), name == "R" ? 1 : 0, file);  // R started one frame late
     args += " --video " + name + "=" + file.string();
   }
   const auto r = run_cli(args + " --out " + (tmp / "back").string());
@@ -146,37 +128,11 @@ TEST(ImportCli, ARigFromCalibrationFilesPlacesEveryCameraAndTakesItsStreams) {
   const auto cap = tt::capture::read_capture(cap_dir);
   // The calibration files a real rig would have: intrinsics per camera, stereo poses from L,
   // and L's turntable calibration.
-  const auto intrinsics_of = [](const tt::capture::Camera& c) {
-    tt::calib::Intrinsics in;
-    in.size = {c.width, c.height};
-    cv::eigen2cv(c.K, in.K);
-    in.dist = cv::Mat::zeros(1, 5, CV_64F);
-    return in;
-  };
-  std::string args = "calibrate rig --turntable " + (tmp / "table.json").string() + " --holdout H --out " + (tmp / "rig2").string();
-  for (const auto& c : cap.cameras) {
-    tt::calib::write_intrinsics(tmp / (c.name + ".yml"), intrinsics_of(c));
-    args += " --camera " + c.name + "=" + (tmp / (c.name + ".yml")).string();
-    if (c.name == "L") continue;
-    tt::calib::StereoResult st;
-    st.left = intrinsics_of(cap.cameras[0]);
-    st.right = intrinsics_of(c);
-    const Eigen::Matrix4d rel = c.world_to_camera * cap.cameras[0].world_to_camera.inverse();
-    cv::eigen2cv(Eigen::Matrix3d(rel.topLeftCorner<3, 3>()), st.R);
-    cv::eigen2cv(Eigen::Vector3d(rel.topRightCorner<3, 1>()), st.T);
-    tt::calib::write_stereo(tmp / ("L" + c.name + ".yml"), st);
-    args += " --stereo " + c.name + "=" + (tmp / ("L" + c.name + ".yml")).string();
-  }
   ASSERT_EQ(cap.cameras[0].name, "L");
-  nlohmann::json table = {{"world_to_camera", nlohmann::json::array()}, {"frames", nlohmann::json::array()}};
-  for (int r = 0; r < 4; ++r) table["world_to_camera"].push_back({cap.cameras[0].world_to_camera(r, 0), cap.cameras[0].world_to_camera(r, 1),
-                                                                   cap.cameras[0].world_to_camera(r, 2), cap.cameras[0].world_to_camera(r, 3)});
-  for (const auto& f : cap.frames) {
-    nlohmann::json rows = nlohmann::json::array();
-    for (int r = 0; r < 4; ++r) rows.push_back({f.table_to_world(r, 0), f.table_to_world(r, 1), f.table_to_world(r, 2), f.table_to_world(r, 3)});
-    table["frames"].push_back({{"table_to_world", rows}});
-  }
-  tt::write_json_atomic(tmp / "table.json", table);
+  const auto files = tt::test::write_rig_files(cap, tmp.path());
+  std::string args = "calibrate rig --turntable " + files.turntable.string() + " --holdout H --out " + (tmp / "rig2").string();
+  for (const auto& c : cap.cameras) args += " --camera " + c.name + "=" + files.intrinsics.at(c.name).string();
+  for (const auto& [name, file] : files.stereo) args += " --stereo " + name + "=" + file.string();
   const auto r = run_cli(args);
   ASSERT_EQ(r.status, 0) << r.out;
   const auto rig = tt::capture::read_capture(tmp / "rig2");
@@ -190,8 +146,9 @@ TEST(ImportCli, ARigFromCalibrationFilesPlacesEveryCameraAndTakesItsStreams) {
   ASSERT_EQ(run_cli(imp).status, 0);
   expect_same_capture(cap_dir, tmp / "back");
   // A camera without its pose from L is refused.
-  const auto bad = run_cli("calibrate rig --camera L=" + (tmp / "L.yml").string() + " --camera R=" + (tmp / "R.yml").string() +
-                           " --turntable " + (tmp / "table.json").string() + " --out " + (tmp / "rig3").string());
+  const auto bad = run_cli("calibrate rig --camera L=" + files.intrinsics.at("L").string() + " --camera R=" +
+                           files.intrinsics.at("R").string() + " --turntable " + files.turntable.string() + " --out " +
+                           (tmp / "rig3").string());
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.out.find("camera R has no pose"), std::string::npos) << bad.out;
 }

@@ -1,0 +1,105 @@
+#pragma once
+// File > New capture (issue "Real rigs", item 7): what the operator fills in on the wizard's
+// pages, and the steps that turn it into a capture folder. The streams are a video file or a
+// folder of photos per camera; the rig comes from a rig file (a capture.json without images) or
+// from calibrations made or loaded here (each camera's intrinsics, the first camera's turntable
+// calibration, the others' stereo poses from the first). The steps run synchronously; the
+// wizard (NewCaptureWizard) runs them on a worker and shows their results.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/calib/board.hpp"
+#include "core/calib/calibrate.hpp"
+#include "core/calib/turntable.hpp"
+#include "core/capture/capture.hpp"
+#include "core/capture/stream_import.hpp"
+#include "core/util/job.hpp"
+
+namespace tt::ui {
+
+namespace fs = std::filesystem;
+
+struct DraftCamera {
+  std::string name;
+  bool holdout = false;
+  std::string stream;        // a video file or a folder of photos
+  std::string intrinsics;    // an intrinsics file; empty when calibrated here from board_images
+  std::string board_images;  // a folder of board pictures of this camera
+  std::string stereo;        // this camera's pose from the first one's (not for the first)
+  std::string background;    // its clean plate (optional; else the key colour is learnt)
+  int offset = 0;            // stream frame k is the first camera's frame k - offset
+  // results of the steps
+  int stream_frames = 0;
+  double fps = 0;
+  cv::Size stream_size;
+  cv::Mat first_image;                             // the stream's first frame
+  std::optional<calib::IntrinsicsResult> calibrated;
+  std::vector<cv::Mat> board_views;                // each board picture with its detected corners
+};
+
+/// One camera's segmentation of the previewed frame.
+struct SegmentPreview {
+  cv::Mat overlay;     // the image with the silhouette tinted and its outline drawn
+  double coverage = 0; // share of the image that is subject
+  std::string source;  // "clean plate" or the key colour's name
+  std::string error;
+};
+
+class NewCaptureDraft {
+ public:
+  NewCaptureDraft();
+  std::vector<DraftCamera> cameras;
+  std::string rig_file;          // a rig capture.json (or its folder); empty: from calibrations
+  std::string turntable_file;    // the first camera's turntable calibration (calibrate turntable --out)
+  std::string turntable_images;  // else a folder of pictures of a board lying on the table, one per frame
+  double board_thickness_m = 0;
+  bool constant_step = false;
+  std::string board = "9x6";
+  double square_m = 0.025;
+  bool charuco = false;
+  capture::FrameSelection selection;
+  double step_deg = 0;  // != 0: a constant table step instead of the rig's poses
+  std::string out;
+  bool segment = true;  // write masks/ after the images
+
+  /// Sets a field by name, as the script driver does: rig, turntable, turntable_images, board,
+  /// square, charuco, board_thickness, constant_step, every, every_s, frames, first, step_deg,
+  /// out, segment, cameras (a count), and camera.I.FIELD for name, role (reconstruct|holdout),
+  /// stream, intrinsics, board_images, stereo, background, offset. False with *error otherwise.
+  bool set(const std::string& field, const std::string& value, std::string* error);
+
+  // The steps (InputError for bad input).
+  void inspect_streams(const JobContext& ctx);
+  void calibrate_intrinsics(size_t camera, const JobContext& ctx);
+  void calibrate_turntable(const JobContext& ctx);
+  /// The rig from the rig file or the calibrations.
+  void assemble();
+  void preview(int frame, const JobContext& ctx);
+  /// Writes the capture (images, then masks when `segment`); returns its folder.
+  fs::path write(const JobContext& ctx);
+
+  // Results.
+  const std::optional<capture::Capture>& rig() const { return rig_; }
+  const std::optional<calib::TurntableResult>& turntable() const { return turntable_; }
+  const std::vector<SegmentPreview>& previews() const { return previews_; }
+  int preview_frame() const { return preview_frame_; }
+  /// The stream frames the selection keeps (of the first camera), once streams and rig are known.
+  std::vector<int> kept_frames() const;
+  calib::BoardSpec board_spec() const;
+
+ private:
+  capture::StreamImportOptions import_options() const;
+  std::optional<capture::Capture> rig_;
+  std::optional<calib::TurntableResult> turntable_;
+  std::vector<SegmentPreview> previews_;
+  int preview_frame_ = -1;
+};
+
+/// The folder's image files in name order (InputError when it holds none).
+std::vector<fs::path> images_in(const fs::path& dir);
+
+}  // namespace tt::ui
