@@ -35,7 +35,7 @@ const tt::test::fs::path& small_capture() {
 TEST(Cli, HelpForEverySubcommand) {
   for (const char* sub : {"check", "synth", "segment", "hull", "track", "reconstruct", "eval", "export", "demo", "studio",
                           "bench", "make-skeleton", "calibrate", "calibrate intrinsics", "calibrate stereo",
-                          "calibrate turntable", "import"}) {
+                          "calibrate turntable", "calibrate rig", "import"}) {
     const CliRun r = run(std::string(sub) + " --help");
     EXPECT_EQ(r.status, 0) << sub << ": " << r.out;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub;
