@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <tt_shaders/shaders.hpp>
 
+#include "core/body/placement_check.hpp"
 #include "core/body/default_skeleton.hpp"
 #include "core/body/skeleton_fit.hpp"
 #include "core/geometry/ply_io.hpp"
@@ -139,8 +140,18 @@ std::shared_ptr<const DisplayModel> load_display_model(const pipeline::Project& 
 
 }  // namespace
 
+// The automatic guess started at open gives way to whatever the operator starts or opens next.
+bool Studio::stop_auto_guess() {
+  if (!auto_guess_ || !jobs_.running() || jobs_.status().name != "fit") return !jobs_.running();
+  jobs_.cancel();
+  if (!jobs_.wait_for(std::chrono::seconds(10))) return false;
+  take_snapshots();
+  message("the automatic guess was stopped");
+  return true;
+}
+
 bool Studio::open(const fs::path& path_in) {
-  if (jobs_.running()) {
+  if (jobs_.running() && !stop_auto_guess()) {
     message("cannot open while a job runs: cancel it first");
     return false;
   }
@@ -164,8 +175,10 @@ bool Studio::open(const fs::path& path_in) {
     if (!cap) cap = std::make_shared<const capture::Capture>(capture::read_capture(proj->capture));
     pipeline::PlacedSkeleton placed;
     const fs::path skel_file = proj->path("skeleton.json");
+    std::optional<pipeline::PlacedSkeleton> auto_fit;
     if (fs::exists(skel_file)) {
       placed = pipeline::load_placed_skeleton(skel_file);
+      if (placed.source == "auto") auto_fit = placed;
     } else {
       placed.skeleton = body::default_skeleton();
       placed.pose = placed.skeleton.zero_pose();
@@ -185,6 +198,7 @@ bool Studio::open(const fs::path& path_in) {
     report_ = report;
     ground_truth_ = gt;
     editor_.open(std::move(placed), skel_file);
+    auto_fit_ = auto_fit;
     reset_panels();
     cache_.set_capture(cap_);
     views_.clear();
@@ -221,6 +235,11 @@ bool Studio::open(const fs::path& path_in) {
     std::snprintf(export_path_, sizeof export_path_, "%s", proj->path("model.glb").c_str());
     message("opened " + proj->root.string() + " (capture " + cap_->root.string() + ")");
     refresh_plan_stale();
+    // A fresh capture: its initial hull and the automatic skeleton guess start at once.
+    if (!fs::exists(skel_file) && start_job("fit")) {
+      auto_guess_ = true;
+      message("fitting the skeleton to the initial hull (the automatic guess)");
+    }
     return true;
   } catch (const std::exception& e) {
     std::error_code ec;
@@ -294,6 +313,7 @@ void Studio::take_snapshots() {
     }
     if (auto w = job_out_->written.take_if_newer(written_seen_)) message("wrote " + *w);
     if (auto s = job_out_->skeleton.take_if_newer(skeleton_seen_)) {
+      if (s->source == "auto") auto_fit_ = *s;
       editor_.replace(*s, s->source);
       ++committed_edits_;
     }
@@ -315,6 +335,31 @@ void Studio::take_snapshots() {
   }
 }
 
+// Before the loop runs with a hand placement: when it puts clearly more of the skeleton outside
+// the reconstruct views' silhouettes at frame 0 than the automatic fit did, ask first.
+bool Studio::ask_about_placement() {
+  constexpr double kWorseBy = 0.05;  // share of bone points: a limb or two off the body
+  if (placement_confirmed_ || !auto_fit_ || editor_.empty() || editor_.current().source != "edited") return false;
+  std::vector<cv::Mat> masks(cap_->cameras.size());
+  for (int c : cap_->reconstruct_cameras())
+    if (cap_->has_masks(c)) masks[static_cast<size_t>(c)] = cap_->load_mask(c, 0);
+  const auto& placed = editor_.current();
+  const double mine = body::share_outside_silhouettes(placed.skeleton, placed.pose, *cap_, masks, 0);
+  const double fit = body::share_outside_silhouettes(auto_fit_->skeleton, auto_fit_->pose, *cap_, masks, 0);
+  if (!(mine > fit + kWorseBy)) return false;
+  char q[320];
+  std::snprintf(q, sizeof q,
+                "Your placement puts %.0f%% of the skeleton outside the silhouettes of the reconstruct views at frame 0 "
+                "(the automatic fit: %.0f%%). Run the loop with your placement anyway?",
+                100 * mine, 100 * fit);
+  ask(q, "Run with my placement", [this] {
+    placement_confirmed_ = true;
+    start_job("loop");
+    placement_confirmed_ = false;
+  });
+  return true;
+}
+
 bool Studio::start_job(const std::string& name) {
   const StepDef* step = find_step(name);
   if (!step) {
@@ -329,7 +374,13 @@ bool Studio::start_job(const std::string& name) {
     message("cannot run " + name + ": nothing is open");
     return false;
   }
+  if (name == "loop" && ask_about_placement()) {
+    message("asked first: the placement sits worse in the silhouettes than the automatic fit");
+    return true;
+  }
+  if (jobs_.running()) stop_auto_guess();
   take_snapshots();  // a job that ended since the last frame is taken in (outputs, staleness) first
+  auto_guess_ = false;
   JobInputs in;
   in.capture = cap_;
   in.project = *project_;

@@ -167,6 +167,8 @@ class Studio {
   void draw_menu();
   void draw_layout();
   void message(const std::string& m);
+  bool stop_auto_guess();
+  bool ask_about_placement();
   Eigen::VectorXd model_pose(int t) const;
   Eigen::Matrix4d world_from_table(int t) const;
   // image_view.cpp
@@ -229,6 +231,9 @@ class Studio {
   std::set<std::string> plan_stale_;  // steps whose stages a run would redo (refresh_plan_stale)
   std::string silhouettes_key_;       // the silhouettes stage's key, read once per open
   JobState last_job_state_ = JobState::kIdle;
+  bool auto_guess_ = false;  // the running job is the automatic guess started at open
+  std::optional<pipeline::PlacedSkeleton> auto_fit_;  // the last automatic fit, to judge a placement by
+  bool placement_confirmed_ = false;
   // views
   ImageCache cache_;
   std::vector<ImageViewState> views_;

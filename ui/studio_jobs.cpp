@@ -41,10 +41,14 @@ void check_capture(const JobContext& ctx, const JobInputs& in, JobOutputs&) {
   }
 }
 
-// The automatic guess (body room): the default skeleton fitted to the initial hull.
+std::function<void(const JobContext&, const JobInputs&, JobOutputs&)> stage_step(const std::string& stage, bool last_refine = false);
+
+// The automatic guess (body room): the default skeleton fitted to the initial hull, which is
+// made first when the project has none (a fresh capture).
 void fit_step(const JobContext& ctx, const JobInputs& in, JobOutputs& out) {
   const auto hull_file = in.project.path("initial_hull.ply");
-  if (!std::filesystem::exists(hull_file)) input_error(hull_file.string() + ": missing (run the initial hull first)");
+  if (!std::filesystem::exists(hull_file)) stage_step("initial_hull")(ctx, in, out);
+  if (!std::filesystem::exists(hull_file)) input_error(hull_file.string() + ": missing (the initial hull failed)");
   ctx.report(0.05, "fit", "reading the initial hull");
   const geometry::Mesh hull = geometry::read_ply(hull_file);
   const body::FitResult r = body::fit_skeleton(body::default_skeleton(), hull, body::FitOptions{}, &ctx);
@@ -127,7 +131,7 @@ void export_step(const JobContext& ctx, const JobInputs& in, JobOutputs& out) {
 // One stage of the pipeline alone (pipeline::reconstruct with until = force = the stage): the
 // stages before it are reused from the project folder (or run when stale), the ones after it are
 // left as they are. `last_refine` names the last iteration's refinement, whatever the count.
-std::function<void(const JobContext&, const JobInputs&, JobOutputs&)> stage_step(const std::string& stage, bool last_refine = false) {
+std::function<void(const JobContext&, const JobInputs&, JobOutputs&)> stage_step(const std::string& stage, bool last_refine) {
   return [stage, last_refine](const JobContext& ctx, const JobInputs& in, JobOutputs& out) {
     pipeline::ReconstructOptions opt;
     opt.settings = in.project.settings;
@@ -151,7 +155,7 @@ std::vector<StepDef> make_steps() {
   s.push_back({"segment", "Silhouettes (the capture's masks, or segmented)", "", stage_step("silhouettes"), false});
   s.push_back({"sfs", "Plain SFS (the evaluation's baseline)", "", stage_step("sfs"), false});
   s.push_back({"hull", "Initial hull (grown silhouettes over a window of frames)", "", stage_step("initial_hull"), false});
-  s.push_back({"fit", "Fit skeleton to the initial hull (automatic guess)", "", fit_step, false});
+  s.push_back({"fit", "Fit skeleton to the initial hull (automatic guess; makes the hull first when missing)", "", fit_step, false});
   s.push_back({"skin", "Skin the initial hull (bone heat)", "", stage_step("skin"), true});
   s.push_back({"track", "Track the current model (Eq. 3)", "", track_step, true});
   s.push_back({"refine", "Refine: the last iteration's per-bone hulls (Eq. 7)", "", stage_step("", true), true});

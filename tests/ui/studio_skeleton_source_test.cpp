@@ -62,3 +62,35 @@ TEST(StudioSkeletonSource, EditMarksEditedUndoIsAutoAndOnlyAnEditReachesTheLoop)
 }
 
 }  // namespace
+
+// A fresh capture (no skeleton yet): opening it starts the initial hull and the automatic guess
+// at once; the skeleton appears fitted, labelled "auto", and is saved as the project's.
+TEST(StudioSkeletonSource, AFreshCaptureIsFittedAtOnce) {
+  tt::test::TempDir dir;
+  setenv("XDG_CONFIG_HOME", (dir / "config").c_str(), 1);
+  const fs::path cap = dir / "cap";
+  const auto s = tt::test::run_cli("synth --frames 6 --size 320x240 --quiet --out " + cap.string());
+  ASSERT_EQ(s.status, 0) << s.out;
+  auto host = tt::ui::create_headless_host(960, 640);
+  tt::ui::Studio studio(*host);
+  const auto r = tt::test::run_script(studio, *host, "open " + cap.string() + "\nassert_job_state running\n"
+                                                     "wait_job 300000\nassert_job_state done\nassert_source auto\n");
+  ASSERT_FALSE(r.failed) << r.error << "\n" << r.out;
+  const fs::path project = cap.string() + ".project";
+  EXPECT_TRUE(fs::exists(project / "initial_hull.ply"));
+  ASSERT_TRUE(fs::exists(project / "skeleton.json"));
+  const auto placed = read(project / "skeleton.json");
+  EXPECT_EQ(placed["source"], "auto");
+  // Fitted: posed to the subject, not the template's zero pose.
+  const auto t = studio.editor().current();
+  EXPECT_NE(t.pose, t.skeleton.zero_pose());
+
+  // A placement dragged off the body: the loop asks first, and "no" starts nothing.
+  const auto r2 = tt::test::run_script(studio, *host, "select_joint pelvis\ndrag_joint_image L 150 0\nassert_source edited\n"
+                                                      "start_job loop\nwait_frames 2\n");
+  ASSERT_FALSE(r2.failed) << r2.error << "\n" << r2.out;
+  ASSERT_NE(studio.question(), nullptr);
+  EXPECT_NE(studio.question()->find("outside the silhouettes"), std::string::npos) << *studio.question();
+  EXPECT_TRUE(studio.answer(false));
+  EXPECT_EQ(studio.jobs().status().name, "fit");  // the loop did not start
+}
