@@ -1,7 +1,9 @@
 #include "core/silhouette/capture_silhouettes.hpp"
 
 #include <atomic>
+#include <cstdio>
 #include <filesystem>
+#include <map>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -61,13 +63,13 @@ CameraPlan plan_camera(const capture::Capture& cap, int c, bool prefer_masks) {
   return p;
 }
 
-cv::Mat mask_for(const capture::Capture& cap, int c, int t, const CameraPlan& plan, const SegmentOptions& opt) {
-  if (plan.source == MaskSource::kMasks) return cap.load_mask(c, t);
+SegmentResult mask_for(const capture::Capture& cap, int c, int t, const CameraPlan& plan, const SegmentOptions& opt) {
+  if (plan.source == MaskSource::kMasks) return {cap.load_mask(c, t), {}};
   const cv::Mat img = cap.load_image(c, t);
   const auto& cam = cap.cameras[static_cast<size_t>(c)];
   if (img.cols != cam.width || img.rows != cam.height)
     input_error(cap.image_path(c, t).string() + ": image size differs from camera " + cam.name + "'s");
-  return segment_image(img, plan.background, plan.key, opt);
+  return segment_image_report(img, plan.background, plan.key, opt);
 }
 
 void check_camera(const capture::Capture& cap, int c) {
@@ -109,7 +111,7 @@ SilhouetteSet load_silhouettes(const capture::Capture& cap, const std::vector<in
     ctx.check_stop();
     const size_t ci = i / frames.size(), ti = i % frames.size();
     const int c = cameras[ci], t = frames[ti];
-    const cv::Mat m = mask_for(cap, c, t, plans[ci], opt);
+    const cv::Mat m = mask_for(cap, c, t, plans[ci], opt).mask;
     const auto& cam = cap.cameras[static_cast<size_t>(c)];
     if (m.cols != cam.width || m.rows != cam.height)
       input_error(cap.mask_path(c, t).string() + ": mask size differs from camera " + cam.name + "'s");
@@ -150,6 +152,7 @@ SegmentReport segment_capture(const capture::Capture& cap, const std::vector<int
   const size_t nf = cap.frames.size();
   const size_t n = todo.size() * nf;
   std::vector<double> area(n, 0.0);
+  std::vector<std::vector<DroppedRegion>> dropped(n);
   std::atomic<int> done{0};
   ctx.report(0.0, "segment", std::to_string(n) + " images");
   parallel_for(0, n, [&](size_t i) {
@@ -157,7 +160,9 @@ SegmentReport segment_capture(const capture::Capture& cap, const std::vector<int
     const size_t slot = i / nf;
     const int t = static_cast<int>(i % nf);
     const int c = cap.camera_index(report.cameras[static_cast<size_t>(todo[slot])].name);
-    const cv::Mat m = mask_for(cap, c, t, plans[slot], opt);
+    SegmentResult r = mask_for(cap, c, t, plans[slot], opt);
+    const cv::Mat& m = r.mask;
+    dropped[i] = std::move(r.dropped);
     capture::write_mask(cap, c, t, m);  // atomic (temporary file, then rename)
     area[i] = static_cast<double>(cv::countNonZero(m)) / static_cast<double>(m.rows * m.cols);
     const int d = ++done;
@@ -168,11 +173,84 @@ SegmentReport segment_capture(const capture::Capture& cap, const std::vector<int
     auto& rc = report.cameras[static_cast<size_t>(todo[slot])];
     rc.written = static_cast<int>(nf);
     double sum = 0;
-    for (size_t t = 0; t < nf; ++t) sum += area[slot * nf + t];
+    for (size_t t = 0; t < nf; ++t) {
+      sum += area[slot * nf + t];
+      if (!dropped[slot * nf + t].empty()) rc.dropped.push_back({static_cast<int>(t), dropped[slot * nf + t]});
+    }
     rc.mean_area_fraction = nf ? sum / static_cast<double>(nf) : 0.0;
     report.written += rc.written;
   }
   return report;
+}
+
+cv::Mat camera_mask(const capture::Capture& cap, int c, int t, const SegmentOptions& opt) {
+  check_camera(cap, c);
+  return mask_for(cap, c, t, plan_camera(cap, c, true), opt).mask;
+}
+
+int fill_missing_masks(const capture::Capture& cap, int c, const SegmentOptions& opt, const JobContext& ctx) {
+  check_camera(cap, c);
+  if (cap.has_masks(c)) return 0;
+  const CameraPlan plan = plan_camera(cap, c, false);
+  std::vector<int> missing;
+  for (size_t t = 0; t < cap.frames.size(); ++t)
+    if (!std::filesystem::exists(cap.mask_path(c, static_cast<int>(t)))) missing.push_back(static_cast<int>(t));
+  parallel_for(0, missing.size(), [&](size_t i) {
+    ctx.check_stop();
+    capture::write_mask(cap, c, missing[i], mask_for(cap, c, missing[i], plan, opt).mask);
+  });
+  return static_cast<int>(missing.size());
+}
+
+namespace {
+
+std::string frame_name(int t) {
+  char b[16];
+  std::snprintf(b, sizeof b, "%04d", t);
+  return b;
+}
+
+// "0000-0003, 0007" for sorted frame indices.
+std::string frame_ranges(const std::vector<int>& frames) {
+  std::string out;
+  for (size_t i = 0; i < frames.size();) {
+    size_t j = i;
+    while (j + 1 < frames.size() && frames[j + 1] == frames[j] + 1) ++j;
+    if (!out.empty()) out.append(", ");
+    out.append(frame_name(frames[i]));
+    if (j > i) out.append("-").append(frame_name(frames[j]));
+    i = j + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string dropped_summary(const std::vector<SegmentReport::Camera::Frame>& frames) {
+  // Grouped by reason (and side): how many regions, in which frames, how many pixels each frame.
+  struct Group {
+    int regions = 0;
+    long long pixels = 0;
+    std::vector<int> frames;
+  };
+  std::map<std::string, Group> groups;
+  for (const auto& f : frames)
+    for (const auto& d : f.dropped) {
+      std::string what = to_string(d.reason);
+      if (!d.side.empty()) what.append(" (").append(d.side).append(")");
+      Group& g = groups[what];
+      ++g.regions;
+      g.pixels += d.pixels;
+      if (g.frames.empty() || g.frames.back() != f.frame) g.frames.push_back(f.frame);
+    }
+  std::string out;
+  for (const auto& [what, g] : groups) {
+    if (!out.empty()) out.append("; ");
+    out.append(std::to_string(g.regions)).append(" ").append(what);
+    out.append(g.frames.size() == 1 ? " in frame " : " in frames ").append(frame_ranges(g.frames));
+    out.append(", ").append(std::to_string(g.pixels / static_cast<long long>(g.frames.size()))).append(" px per frame");
+  }
+  return out;
 }
 
 }  // namespace tt::silhouette

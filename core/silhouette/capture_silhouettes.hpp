@@ -47,6 +47,11 @@ struct SegmentReport {
     int written = 0;      // masks written
     bool skipped = false; // already had masks and overwrite was off
     double mean_area_fraction = 0;  // mean share of the image covered by the subject
+    struct Frame {
+      int frame = 0;
+      std::vector<DroppedRegion> dropped;
+    };
+    std::vector<Frame> dropped;  // the frames where segmentation dropped regions, in order
   };
   std::vector<Camera> cameras;
   int written = 0;
@@ -57,5 +62,18 @@ struct SegmentReport {
 /// phase "segment". InputError (naming the camera) when a camera has no background and no key.
 SegmentReport segment_capture(const capture::Capture& cap, const std::vector<int>& cameras, bool overwrite,
                               const SegmentOptions& opt, const JobContext& ctx);
+
+/// Camera c's silhouette at frame t as the pipeline sees it: masks/ when the camera has every
+/// mask, else segmented (clean plate or key colour).
+cv::Mat camera_mask(const capture::Capture& cap, int c, int t, const SegmentOptions& opt = {});
+
+/// Writes the segmentation of every frame of camera c that has no mask file yet (atomically), so
+/// that masks/ holds the whole camera before one mask is edited; returns how many were written.
+int fill_missing_masks(const capture::Capture& cap, int c, const SegmentOptions& opt, const JobContext& ctx);
+
+/// One line summarising what segmentation dropped in a camera's frames, by reason, e.g. "12 border
+/// strip (bottom) in frames 0000-0011, 9600 px per frame; 1 small/separate component in frame
+/// 0003, 840 px per frame"; empty when nothing was dropped.
+std::string dropped_summary(const std::vector<SegmentReport::Camera::Frame>& frames);
 
 }  // namespace tt::silhouette

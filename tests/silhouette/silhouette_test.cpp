@@ -240,6 +240,138 @@ TEST(Segmentation, CleanUpKeepsLargestComponentsAndFillsSmallHoles) {
   EXPECT_EQ(c.at<std::uint8_t>(60, 60), 255);
 }
 
+// A binary subject standing on a 10 px strip along the bottom: the strip goes, under the
+// subject's feet too, and the subject stays exactly.
+TEST(Segmentation, BorderStripIsCutFromUnderTheSubjectExactly) {
+  cv::Mat m = cv::Mat::zeros(200, 300, CV_8UC1);
+  m(cv::Rect(0, 190, 300, 10)).setTo(255);    // the strip
+  m(cv::Rect(100, 50, 60, 140)).setTo(255);   // the subject, on the strip
+  m(cv::Rect(160, 186, 12, 4)).setTo(255);    // a toe over the strip's edge
+  cv::Mat truth = m.clone();
+  truth(cv::Rect(0, 190, 300, 10)).setTo(0);
+  std::vector<DroppedRegion> dropped;
+  const cv::Mat out = remove_border_strips(m, 15, 0.2, &dropped);
+  EXPECT_EQ(xor_count(out, truth), 0);
+  ASSERT_EQ(dropped.size(), 1u);
+  EXPECT_EQ(dropped[0].reason, DroppedRegion::Reason::kBorderStrip);
+  EXPECT_EQ(dropped[0].side, "bottom");
+  EXPECT_EQ(dropped[0].pixels, 3000);
+  EXPECT_EQ(dropped[0].box, cv::Rect(0, 190, 300, 10));
+  // A leg cut by the border is deep, a hand on the border is short: neither is a strip.
+  cv::Mat legs = cv::Mat::zeros(200, 300, CV_8UC1);
+  legs(cv::Rect(100, 50, 60, 150)).setTo(255);
+  legs(cv::Rect(0, 120, 6, 20)).setTo(255);
+  dropped.clear();
+  EXPECT_EQ(xor_count(remove_border_strips(legs, 15, 0.2, &dropped), legs), 0);
+  EXPECT_TRUE(dropped.empty());
+}
+
+namespace {
+
+// Dark (not key-coloured) strips along the bottom (rows h-depth_b..h-1) and left borders.
+void draw_strips(cv::Mat& img, int depth_b, int depth_l) {
+  if (depth_b > 0) img(cv::Rect(0, img.rows - depth_b, img.cols, depth_b)).setTo(cv::Scalar(28, 30, 32));
+  if (depth_l > 0) img(cv::Rect(0, 0, depth_l, img.rows)).setTo(cv::Scalar(28, 30, 32));
+}
+
+const DroppedRegion* find_drop(const SegmentResult& r, DroppedRegion::Reason why, const std::string& side = "") {
+  for (const auto& d : r.dropped)
+    if (d.reason == why && d.side == side) return &d;
+  return nullptr;
+}
+
+}  // namespace
+
+// The figure is drawn large (1.8 x) so that its anti-aliased outline costs under 1% of Jaccard.
+TEST(Segmentation, StripsAlongBottomAndLeftOneTouchingTheFeetAreDropped) {
+  constexpr int kW = 1000, kH = 760, kBottom = 14, kLeft = 12;
+  constexpr float kScale = 1.8f;
+  const auto figure = [&](bool strips) {
+    Figure f;
+    f.image = keyed_backdrop(kW, kH, {200, 95, 30}, 31);
+    if (strips) draw_strips(f.image, kBottom, kLeft);
+    f.mask = cv::Mat::zeros(kH, kW, CV_8UC1);
+    // The shoes' soles (figure y = 315) end on the strip's top edge.
+    draw_figure(f.image, f.mask, {500.f, static_cast<float>(kH - kBottom) - kScale * 315.f}, kScale, true);
+    return f;
+  };
+  const Figure f = figure(true), plain = figure(false);
+  const SegmentResult r = segment_image_report(f.image, {}, learn_key_color(f.image));
+  const double j = iou(r.mask, f.mask), j_plain = iou(segment_image(plain.image, {}, learn_key_color(plain.image)), plain.mask);
+  std::printf("[segment] strips bottom %d px and left %d px, touching the feet: Jaccard %.4f (without strips %.4f)\n", kBottom,
+              kLeft, j, j_plain);
+  cv::Mat err;
+  cv::bitwise_xor(r.mask, f.mask, err);
+  cv::imwrite((test::output_dir() / "segment_strips_xor.png").string(), err);
+  EXPECT_GE(j, 0.99);
+  EXPECT_GE(j, j_plain - 0.001);  // the strips cost the subject nothing
+  EXPECT_EQ(cv::countNonZero(r.mask(cv::Rect(0, 0, kLeft + 2, kH))), 0);                  // left strip gone
+  EXPECT_EQ(cv::countNonZero(r.mask(cv::Rect(0, kH - kBottom + 2, kW, kBottom - 2))), 0);  // bottom strip gone
+  const DroppedRegion* b = find_drop(r, DroppedRegion::Reason::kBorderStrip, "bottom");
+  const DroppedRegion* l = find_drop(r, DroppedRegion::Reason::kBorderStrip, "left");
+  ASSERT_TRUE(b && l);
+  EXPECT_EQ(r.dropped.size(), 2u);
+  // Together exactly the strips' pixels, give or take the anti-aliased row under the soles.
+  EXPECT_NEAR(b->pixels + l->pixels, kW * kBottom + kLeft * (kH - kBottom), 0.01 * kW * kBottom);
+  EXPECT_EQ(l->box, cv::Rect(0, 0, kLeft, kH));
+  EXPECT_EQ(b->box.y + b->box.height, kH);
+  // Without strip removal the strips are part of the silhouette (what this fixes).
+  SegmentOptions keep;
+  keep.strip_max_depth_fraction = 0;
+  EXPECT_LT(iou(segment_image(f.image, {}, learn_key_color(f.image), keep), f.mask), 0.85);
+}
+
+TEST(Segmentation, SeparateBlobIsDroppedAndReported) {
+  Figure f = keyed_figure({200, 95, 30}, {360.f, 150.f}, false, 33);
+  cv::circle(f.image, {700, 300}, 38, cv::Scalar(40, 40, 190), cv::FILLED);  // clutter, far from the figure
+  cv::circle(f.image, {470, 250}, 5, cv::Scalar(40, 40, 190), cv::FILLED);   // a speck near it
+  const auto key = learn_key_color(f.image);
+  const SegmentResult r = segment_image_report(f.image, {}, key);
+  const double j = iou(r.mask, f.mask);
+  std::printf("[segment] separate blob: Jaccard %.4f, %zu regions dropped\n", j, r.dropped.size());
+  EXPECT_GE(j, 0.99);
+  EXPECT_EQ(r.mask.at<std::uint8_t>(300, 700), 0);
+  EXPECT_EQ(r.mask.at<std::uint8_t>(250, 470), 0);
+  ASSERT_EQ(r.dropped.size(), 2u);
+  int big = 0, small = 0;
+  for (const auto& d : r.dropped) {
+    EXPECT_EQ(d.reason, DroppedRegion::Reason::kSeparateComponent);
+    (d.pixels > 1000 ? big : small) = d.pixels;
+  }
+  EXPECT_NEAR(big, M_PI * 38 * 38, 0.03 * M_PI * 38 * 38);
+  EXPECT_NEAR(small, M_PI * 5 * 5, 0.3 * M_PI * 5 * 5);
+  // The blob is more than 5% of the figure: only its distance drops it (the old rule kept it).
+  EXPECT_EQ(keep_largest_components(key_foreground(f.image, *key), 0.05).at<std::uint8_t>(300, 700), 255);
+}
+
+TEST(Segmentation, HandNearOrOnTheBorderIsKept) {
+  constexpr int kW = 1000, kH = 760;
+  constexpr float kScale = 1.8f;
+  // The right hand (figure x = 88) ends 4 px from the border, on the border, and on a 10 px
+  // strip along the right border (which goes).
+  for (const int variant : {0, 1, 2}) {
+    const float tip = variant == 0 ? kW - 5.f : variant == 1 ? kW + 2.f : kW - 10.f;
+    Figure f;
+    f.image = keyed_backdrop(kW, kH, {200, 95, 30}, 40 + variant);
+    if (variant == 2) f.image(cv::Rect(kW - 10, 0, 10, kH)).setTo(cv::Scalar(28, 30, 32));
+    f.mask = cv::Mat::zeros(kH, kW, CV_8UC1);
+    draw_figure(f.image, f.mask, {tip - kScale * 88.f, 140.f}, kScale, true);
+    const SegmentResult r = segment_image_report(f.image, {}, learn_key_color(f.image));
+    const cv::Rect hand(kW - 60, 0, 60, kH);
+    const double hand_kept = static_cast<double>(cv::countNonZero(r.mask(hand) & f.mask(hand))) / cv::countNonZero(f.mask(hand));
+    std::printf("[segment] hand near the border, variant %d: Jaccard %.4f, hand kept %.3f\n", variant, iou(r.mask, f.mask), hand_kept);
+    EXPECT_GE(iou(r.mask, f.mask), 0.99) << variant;
+    EXPECT_GE(hand_kept, 0.97) << variant;
+    if (variant < 2) {
+      EXPECT_TRUE(r.dropped.empty()) << variant;
+    } else {
+      ASSERT_EQ(r.dropped.size(), 1u);
+      EXPECT_EQ(r.dropped[0].side, "right");
+      EXPECT_NEAR(r.dropped[0].pixels, 10 * kH, 0.01 * 10 * kH);
+    }
+  }
+}
+
 namespace {
 
 capture::Capture make_capture(const fs::path& root, bool keyed, bool with_background, cv::Mat* truth0 = nullptr) {
