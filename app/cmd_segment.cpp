@@ -20,6 +20,19 @@ std::vector<std::string> split_list(const std::string& s) {
   return out;
 }
 
+// Every dropped region of a camera: frame, reason, border side, pixels and box [x, y, w, h].
+nlohmann::json dropped_json(const std::vector<tt::silhouette::SegmentReport::Camera::Frame>& frames) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& f : frames)
+    for (const auto& d : f.dropped)
+      out.push_back({{"frame", f.frame},
+                     {"reason", tt::silhouette::to_string(d.reason)},
+                     {"side", d.side},
+                     {"pixels", d.pixels},
+                     {"box", {d.box.x, d.box.y, d.box.width, d.box.height}}});
+  return out;
+}
+
 struct SegmentArgs {
   std::string capture, cameras;
   bool force = false, json = false, quiet = false;
@@ -39,6 +52,12 @@ tt::app::Registrar reg(
                      "Fill enclosed holes up to this fraction of the subject's area (-1: all)")
           ->capture_default_str();
       sub.add_option("--threshold", a->opt.diff_threshold, "Clean-plate difference threshold, Lab units (0: automatic)")
+          ->capture_default_str();
+      sub.add_option("--strip-depth", a->opt.strip_max_depth_fraction,
+                     "Drop strips along the image border up to this fraction of the smaller image side deep (0: keep)")
+          ->capture_default_str();
+      sub.add_option("--max-gap", a->opt.max_component_gap_fraction,
+                     "Keep other components only this close to the subject, fraction of the smaller image side (-1: anywhere)")
           ->capture_default_str();
       sub.add_flag("--json", a->json, "Print the report as JSON");
       sub.add_flag("--quiet", a->quiet, "No progress output");
@@ -62,7 +81,8 @@ tt::app::Registrar reg(
                                     {"key", c.key},
                                     {"written", c.written},
                                     {"skipped", c.skipped},
-                                    {"mean_area_fraction", c.mean_area_fraction}});
+                                    {"mean_area_fraction", c.mean_area_fraction},
+                                    {"dropped", dropped_json(c.dropped)}});
           std::cout << j.dump(2) << "\n";
         } else {
           for (const auto& c : rep.cameras) {
@@ -73,6 +93,8 @@ tt::app::Registrar reg(
             std::printf("camera %s: %d masks from %s%s%s, subject covers %.1f%% of the image on average\n", c.name.c_str(),
                         c.written, tt::silhouette::to_string(c.source), c.key.empty() ? "" : " colour ",
                         c.key.c_str(), 100.0 * c.mean_area_fraction);
+            const std::string drops = tt::silhouette::dropped_summary(c.dropped);
+            std::printf("camera %s: dropped %s\n", c.name.c_str(), drops.empty() ? "nothing" : drops.c_str());
           }
           std::printf("%d masks written to %s/masks\n", rep.written, a->capture.c_str());
         }
