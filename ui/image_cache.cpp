@@ -50,6 +50,10 @@ const ImageCache::Entry* ImageCache::get(int camera, int frame, ImageKind kind) 
   return nullptr;
 }
 
+void ImageCache::forget(int camera, int frame, ImageKind kind) {
+  entries_.erase(Key{camera, frame, static_cast<int>(kind)});
+}
+
 void ImageCache::prefetch(int camera, int frame, ImageKind kind) {
   const Key key{camera, frame, static_cast<int>(kind)};
   if (entries_.count(key)) return;

@@ -42,6 +42,8 @@ class ImageCache {
   const Entry* get(int camera, int frame, ImageKind kind);
   /// Queues a load behind the urgent ones (no-op when resident or queued).
   void prefetch(int camera, int frame, ImageKind kind);
+  /// Drops one resident entry (its file changed); the next get() reads it again.
+  void forget(int camera, int frame, ImageKind kind);
   /// UI thread, once per frame: uploads up to `max_uploads` decoded images, evicts beyond capacity.
   void pump(int max_uploads = 4);
   /// True when nothing is queued or decoding and nothing waits for upload.

@@ -43,10 +43,10 @@ void Studio::render_model_silhouette(ImageViewState& v) {
   v.silhouette_key = key;
 }
 
-void Studio::composite(ImageViewState& v, unsigned image_tex, unsigned mask_tex) {
+void Studio::composite(ImageViewState& v, unsigned image_tex, unsigned mask_tex, const std::string& mask_key) {
   const auto& cam = cap_->cameras[static_cast<size_t>(v.camera)];
   const bool has_model = !v.model_mask.empty();
-  const std::string key = std::to_string(frame_) + "/" + std::to_string(image_tex) + "/" + std::to_string(mask_tex) + "/" + v.silhouette_key + "/" +
+  const std::string key = std::to_string(frame_) + "/" + std::to_string(image_tex) + "/" + mask_key + "/" + v.silhouette_key + "/" +
                           std::to_string(has_model) + std::to_string(v.overlay.both) + std::to_string(v.overlay.missing) +
                           std::to_string(v.overlay.excess) + std::to_string(v.overlay.alpha);
   if (key == v.composite_key && v.composite_fb) return;
@@ -87,17 +87,18 @@ void Studio::draw_image_view(ImageViewState& v, float w, float h) {
   const auto& cam = cap_->cameras[static_cast<size_t>(v.camera)];
   const ImageCache::Entry* img = cache_.get(v.camera, frame_, ImageKind::kImage);
   const bool has_masks = cap_->has_masks(v.camera);
-  const ImageCache::Entry* mask = has_masks ? cache_.get(v.camera, frame_, ImageKind::kMask) : nullptr;
-  v.shown = img && (!has_masks || mask);
+  const ImageCache::Entry* cached = has_masks ? cache_.get(v.camera, frame_, ImageKind::kMask) : nullptr;
+  const ViewMask mask = view_mask(v, cached);  // a pending edit wins over the file
+  v.shown = img && (!has_masks || mask.texture);
   render_model_silhouette(v);
   // XOR of the input and model silhouettes over the image (Eq. 4's per-image term), and Jaccard.
-  const std::string xor_key = v.silhouette_key + "/" + std::to_string(frame_) + "/" + std::to_string(mask ? mask->texture.id() : 0);
+  const std::string xor_key = v.silhouette_key + "/" + std::to_string(frame_) + "/" + mask.key;
   if (xor_key != v.xor_key) {
     v.xor_key = xor_key;
     v.xor_pct = v.jaccard = -1;
   }
-  if (v.xor_pct < 0 && mask && !mask->pixels.empty() && !v.model_mask.empty() && mask->pixels.size() == v.model_mask.size()) {
-    cv::Mat in_bin = mask->pixels >= 128, x;
+  if (v.xor_pct < 0 && mask.pixels && !v.model_mask.empty() && mask.pixels->size() == v.model_mask.size()) {
+    cv::Mat in_bin = *mask.pixels >= 128, x;
     cv::bitwise_xor(in_bin, v.model_mask, x);
     v.xor_pct = 100.0 * cv::countNonZero(x) / static_cast<double>(x.total());
     v.jaccard = pipeline::jaccard(in_bin, v.model_mask);
@@ -114,7 +115,7 @@ void Studio::draw_image_view(ImageViewState& v, float w, float h) {
   }
   ImGui::SameLine();
   if (v.xor_pct >= 0) ImGui::Text("XOR %.2f%%  J %.3f", v.xor_pct, v.jaccard);
-  else if (!has_masks) ImGui::TextDisabled("no masks");
+  else if (!has_masks && !mask.texture) ImGui::TextDisabled("no masks");
   else if (!model_) ImGui::TextDisabled("no model yet");
   else ImGui::TextDisabled("...");
   if (img && !img->error.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", img->error.c_str());
@@ -139,7 +140,7 @@ void Studio::draw_image_view(ImageViewState& v, float w, float h) {
   dl->PushClipRect(p0, ImVec2(p0.x + cw, p0.y + ch), true);
   dl->AddRectFilled(p0, ImVec2(p0.x + cw, p0.y + ch), IM_COL32(20, 20, 22, 255));
   if (img && img->texture) {
-    composite(v, img->texture.id(), mask && mask->texture ? mask->texture.id() : 0);
+    composite(v, img->texture.id(), mask.texture, mask.key);
     const Eigen::Vector2d a = to_screen(Eigen::Vector2d(-0.5, -0.5));
     const Eigen::Vector2d b = to_screen(Eigen::Vector2d(cam.width - 0.5, cam.height - 0.5));
     dl->AddImage(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(v.composite_fb->color_texture())), iv(a), iv(b));
@@ -154,8 +155,13 @@ void Studio::draw_image_view(ImageViewState& v, float w, float h) {
   std::snprintf(label, sizeof label, "%s  frame %d", cam.name.c_str(), frame_);
   dl->AddText(ImVec2(p0.x + 6, p0.y + 4), IM_COL32(230, 230, 230, 255), label);
 
-  joint_interaction(cam.name, cam, cap_->camera_from_table(v.camera, frame_), to_screen, to_pixel, hovered,
-                    mask && !mask->pixels.empty() ? &mask->pixels : nullptr);
+  v.screen_mid = mid;
+  v.screen_scale = scale;
+  // While painting, the left button paints: joints are drawn but not picked in this view.
+  const bool painting = mask_.camera == v.camera;
+  if (painting) mask_interaction(v, to_pixel, scale, hovered);
+  joint_interaction(cam.name, cam, cap_->camera_from_table(v.camera, frame_), to_screen, to_pixel, hovered && !painting,
+                    mask.pixels);
 
   // Zoom about the mouse, pan with the right or middle button, double-click to fit.
   const ImGuiIO& io = ImGui::GetIO();

@@ -143,6 +143,11 @@ bool Studio::open(const fs::path& path_in) {
     message("cannot open while a job runs: cancel it first");
     return false;
   }
+  if (unsaved_masks() > 0) {
+    confirm_discard_masks("Open " + path_in.string(), [this, path_in] { open(path_in); });
+    message("not opened: edited masks are not saved");
+    return false;
+  }
   fs::path created;  // a project folder this call made: removed again when the open fails
   try {
     const fs::path path = fs::absolute(path_in);
@@ -186,6 +191,7 @@ bool Studio::open(const fs::path& path_in) {
     editor_.open(std::move(placed), skel_file);
     reset_panels();
     cache_.set_capture(cap_);
+    mask_ = MaskPaint{};
     views_.clear();
     for (size_t c = 0; c < cap_->cameras.size(); ++c) {
       ImageViewState v;
@@ -329,6 +335,8 @@ bool Studio::start_job(const std::string& name) {
     return false;
   }
   take_snapshots();  // a job that ended since the last frame is taken in (outputs, staleness) first
+  if (unsaved_masks() > 0)
+    message(std::to_string(unsaved_masks()) + " edited mask(s) are not saved: " + name + " reads the masks on disk");
   JobInputs in;
   in.capture = cap_;
   in.project = *project_;
@@ -399,11 +407,15 @@ void Studio::handle_shortcuts() {
   if (host_.reserved_pressed(GLFW_KEY_HOME, false)) set_frame(0);
   if (host_.reserved_pressed(GLFW_KEY_END, false)) set_frame(n - 1);
   if (host_.reserved_pressed(GLFW_KEY_SPACE, false)) playing_ = !playing_;
-  if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Z, false)) {
-    if (io.KeyShift) editor_.redo();
-    else editor_.undo();
+  if (mask_.camera >= 0) {
+    mask_shortcuts();  // undo and redo act on the mask being painted
+  } else {
+    if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Z, false)) {
+      if (io.KeyShift) editor_.redo();
+      else editor_.undo();
+    }
+    if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Y, false)) editor_.redo();
   }
-  if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Y, false)) editor_.redo();
   if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_O, false)) browser_.open(project_ ? project_->root.parent_path() : fs::current_path());
 }
 
@@ -553,6 +565,11 @@ void Studio::handle_close_request() {
     host_.request_close();
     return;
   }
+  if (!host_.open() && !jobs_.running() && unsaved_masks() > 0) {
+    host_.keep_open();
+    if (!question_) confirm_discard_masks("Close the studio", [this] { host_.request_close(); });
+    return;
+  }
   if (host_.open() || !jobs_.running()) return;
   host_.keep_open();
   if (closing_ || question_) return;
@@ -581,6 +598,14 @@ void Studio::draw_menu() {
   if (ImGui::BeginMenu("Edit")) {
     if (ImGui::MenuItem("Undo", "Ctrl+Z", false, editor_.can_undo())) editor_.undo();
     if (ImGui::MenuItem("Redo", "Ctrl+Y", false, editor_.can_redo())) editor_.redo();
+    ImGui::Separator();
+    if (ImGui::BeginMenu("Paint mask", cap_ != nullptr)) {
+      for (const auto& c : cap_->cameras)
+        if (ImGui::MenuItem(("camera " + c.name).c_str(), nullptr, mask_.camera == cap_->camera_index(c.name))) set_mask_mode(c.name);
+      if (ImGui::MenuItem("off", nullptr, mask_.camera < 0)) set_mask_mode("");
+      ImGui::EndMenu();
+    }
+    if (ImGui::MenuItem("Save masks", nullptr, false, unsaved_masks() > 0)) save_masks();
     ImGui::EndMenu();
   }
   if (project_) {
@@ -631,6 +656,7 @@ void Studio::draw_layout() {
       if (cam.is_holdout()) ImGui::PushStyleColor(ImGuiCol_TitleBgActive, ImVec4(0.6f, 0.36f, 0.06f, 1));
       ImGui::Begin(title.c_str(), nullptr, fixed | ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse);
       if (cam.is_holdout()) ImGui::PopStyleColor(2);
+      if (mask_.camera == v.camera) draw_mask_toolbar();
       const ImVec2 avail = ImGui::GetContentRegionAvail();
       draw_image_view(v, avail.x, avail.y);
       ImGui::End();

@@ -26,6 +26,7 @@
 #include "ui/host.hpp"
 #include "ui/image_cache.hpp"
 #include "ui/job_runner.hpp"
+#include "ui/mask_editor.hpp"
 #include "ui/skeleton_editor.hpp"
 #include "ui/studio_jobs.hpp"
 #include "ui/view_math.hpp"
@@ -133,6 +134,32 @@ class Studio {
   /// stopped (the signal path; the window's close button asks).
   void terminate();
 
+  // Mask painting (studio_masks.cpp, issue 23 item 6): in one camera's view, left drag paints
+  // (or erases) the shown frame's silhouette with a round brush; edits stay pending per camera
+  // and frame until saved to masks/ and are shown at once as the view's input silhouette.
+  /// Paint mode in the named camera's view (false with a message for an unknown camera), or off
+  /// (empty name). Edits are kept when it is turned off.
+  bool set_mask_mode(const std::string& camera);
+  /// The camera painted in, -1 when paint mode is off.
+  int mask_camera() const { return mask_.camera; }
+  void set_brush(double radius_px, bool erase);
+  double brush_radius() const { return mask_.radius_px; }
+  bool brush_erases() const { return mask_.erase; }
+  /// The edit of camera c's mask at the current frame, started from its mask (or segmentation)
+  /// when missing; nullptr with a message when it cannot be read.
+  MaskEditor* mask_edit(int c);
+  /// The pending edit of camera c at frame t, if any.
+  const MaskEditor* find_mask_edit(int c, int t) const;
+  bool undo_mask();
+  bool redo_mask();
+  /// Writes every edited mask to masks/<camera>/<frame>.png atomically; a camera without masks
+  /// gets the segmentation of its other frames first. Marks the silhouettes stale.
+  bool save_masks();
+  /// Edited masks not saved yet.
+  int unsaved_masks() const;
+  /// Screen position of image pixel uv in a camera's view, as drawn in the last frame.
+  std::optional<Eigen::Vector2d> image_to_screen(const std::string& camera, const Eigen::Vector2d& uv) const;
+
  private:
   friend struct StudioPanels;
   struct ImageViewState {
@@ -145,6 +172,16 @@ class Studio {
     std::string composite_key, silhouette_key, xor_key;
     double xor_pct = -1, jaccard = -1;
     bool shown = false;
+    Eigen::Vector2d screen_mid = Eigen::Vector2d::Zero();  // the last frame's view transform
+    double screen_scale = 0;
+    GlTexture edit_texture;    // a pending mask edit of this view's frame, as drawn
+    std::string edit_key;
+  };
+  struct MaskPaint {
+    int camera = -1;  // paint mode in this camera's view; -1: off
+    bool erase = false;
+    double radius_px = 8;
+    std::map<std::pair<int, int>, MaskEditor> edits;  // (camera, frame)
   };
   struct ScreenJoints {
     std::vector<Eigen::Vector2d> pos;
@@ -167,8 +204,24 @@ class Studio {
   Eigen::Matrix4d world_from_table(int t) const;
   // image_view.cpp
   void draw_image_view(ImageViewState& v, float w, float h);
+  // studio_masks.cpp
+  /// The input mask the view shows (a pending edit, else the cached file): its texture (0: none),
+  /// pixels and a key that changes with them.
+  struct ViewMask {
+    unsigned texture = 0;
+    const cv::Mat* pixels = nullptr;
+    std::string key;
+  };
+  ViewMask view_mask(ImageViewState& v, const ImageCache::Entry* cached);
+  void draw_mask_toolbar();
+  /// Brush strokes with the left button in a painted view, and the brush's outline.
+  void mask_interaction(ImageViewState& v, const std::function<Eigen::Vector2d(const Eigen::Vector2d&)>& to_pixel,
+                        double scale, bool hovered);
+  void mask_shortcuts();
+  /// Asks before `then` when mask edits are unsaved (they would be lost), else runs it.
+  void confirm_discard_masks(const std::string& what, std::function<void()> then);
   void render_model_silhouette(ImageViewState& v);
-  void composite(ImageViewState& v, unsigned image_tex, unsigned mask_tex);
+  void composite(ImageViewState& v, unsigned image_tex, unsigned mask_tex, const std::string& mask_key);
   // viewport3d.cpp
   void draw_viewport(float w, float h);
   void render_viewport(int w, int h);
@@ -257,6 +310,7 @@ class Studio {
     std::function<void()> yes, no;
   };
   std::optional<Question> question_;
+  MaskPaint mask_;
   bool question_shown_ = false;  // its modal is open in ImGui
   bool closing_ = false;         // the window closes once the cancelled job has stopped
   // panels
