@@ -40,7 +40,10 @@ const std::map<std::string, std::pair<int, int>>& arity() {
       {"reset_skeleton", {0, 0}}, {"ask_cancel_job", {0, 0}}, {"close_window", {0, 0}},
       {"wait_closed", {1, 1}},   {"wait_file", {2, 2}},     {"assert_source", {1, 1}},   {"export_option", {2, 2}}, {"export", {0, 0}},
       // joint placement (issue 24, item 2)
-      {"mirror", {1, 1}},        {"snap", {1, 1}},          {"print_joints", {0, 0}}};
+      {"mirror", {1, 1}},        {"snap", {1, 1}},          {"print_joints", {0, 0}},
+      // mask painting (issue 23, item 6)
+      {"mask_mode", {1, 1}},     {"brush", {1, 1}},         {"paint", {3, 41}},          {"erase", {3, 41}},
+      {"mask_undo", {0, 0}},     {"mask_redo", {0, 0}},     {"mask_save", {0, 0}},       {"print_mask", {1, 1}}};
   return a;
 }
 
@@ -50,6 +53,10 @@ int key_code(const std::string& k) {
   if (k == "space") return GLFW_KEY_SPACE;
   if (k == "home") return GLFW_KEY_HOME;
   if (k == "end") return GLFW_KEY_END;
+  if (k == "[") return GLFW_KEY_LEFT_BRACKET;
+  if (k == "]") return GLFW_KEY_RIGHT_BRACKET;
+  if (k == "ctrl+z") return GLFW_KEY_Z;
+  if (k == "ctrl+y") return GLFW_KEY_Y;
   return -1;
 }
 
@@ -130,7 +137,7 @@ std::vector<ScriptCommand> parse_script(const std::string& text, const std::stri
       input_error(where + ":" + std::to_string(n) + ": " + c.name + " takes " + std::to_string(it->second.first) +
                   (it->second.first == it->second.second ? "" : std::string("-") + std::to_string(it->second.second)) + " argument(s)");
     if (c.name == "key" && key_code(c.args[0]) < 0)
-      input_error(where + ":" + std::to_string(n) + ": key: expected left|right|space|home|end");
+      input_error(where + ":" + std::to_string(n) + ": key: expected left|right|space|home|end|[|]|ctrl+z|ctrl+y");
     if ((c.name == "mirror" && c.args[0] != "left_to_right" && c.args[0] != "right_to_left") ||
         (c.name == "snap" && c.args[0] != "on" && c.args[0] != "off") ||
         (c.name == "confirm" && c.args[0] != "yes" && c.args[0] != "no") ||
@@ -142,6 +149,11 @@ std::vector<ScriptCommand> parse_script(const std::string& text, const std::stri
     if (c.name == "drag_joint_image") number(c, 1, where), number(c, 2, where);
     if (c.name == "wait_file") number(c, 1, where);
     if (c.name == "drag_joint_3d") number(c, 0, where), number(c, 1, where);
+    if (c.name == "brush") number(c, 0, where);
+    if (c.name == "paint" || c.name == "erase") {
+      if (c.args.size() % 2 == 0) input_error(where + ":" + std::to_string(n) + ": " + c.name + ": expected CAMERA U V [U V ...]");
+      for (size_t i = 1; i < c.args.size(); ++i) number(c, i, where);
+    }
     out.push_back(std::move(c));
   }
   return out;
@@ -247,10 +259,12 @@ bool ScriptRunner::before_frame() {
       const int k = key_code(c.args[0]);
       if (phase_ == 0) {
         in.keys_down[static_cast<size_t>(k)] = true;
+        in.ctrl = c.args[0].rfind("ctrl+", 0) == 0;
         phase_ = 1;
         return true;
       }
       in.keys_down[static_cast<size_t>(k)] = false;
+      in.ctrl = false;
       next();
       return true;
     }
@@ -393,6 +407,7 @@ bool ScriptRunner::before_frame() {
       continue;
     }
     if (int r = step_joints(c); r >= 0) return r > 0;
+    if (int r = step_masks(c); r >= 0) return r > 0;
     if (n == "print_frame_times") {
       const auto& all = studio_.frame_times();
       std::vector<double> ms;
@@ -462,6 +477,78 @@ int ScriptRunner::step_joints(const ScriptCommand& c) {
     return 1;
   }
   return -1;
+}
+
+// Mask painting: -1 when `c` is none of these, else 1 to draw a frame and 0 when the script
+// failed. A stroke is made of mouse events on the view, as an operator's would be.
+int ScriptRunner::step_masks(const ScriptCommand& c) {
+  const std::string& n = c.name;
+  if (n == "mask_mode") {
+    if (!studio_.set_mask_mode(c.args[0] == "off" ? "" : c.args[0]))
+      return fail(studio_.messages().empty() ? "cannot paint masks" : studio_.messages().back()), 0;
+    next();
+    return 1;
+  }
+  if (n == "brush") {
+    studio_.set_brush(std::stod(c.args[0]), studio_.brush_erases());
+    next();
+    return 1;
+  }
+  if (n == "paint" || n == "erase") return stroke(c) ? 1 : 0;
+  if (n == "mask_undo" || n == "mask_redo") {
+    if (n == "mask_undo" ? !studio_.undo_mask() : !studio_.redo_mask()) return fail("nothing to " + n.substr(5)), 0;
+    next();
+    return 1;
+  }
+  if (n == "mask_save") {
+    if (!studio_.save_masks()) return fail(studio_.messages().empty() ? "cannot save" : studio_.messages().back()), 0;
+    out_ << (studio_.messages().empty() ? "saved" : studio_.messages().back()) << std::endl;
+    next();
+    return 1;
+  }
+  if (n == "print_mask") {
+    const int cam = studio_.capture() ? studio_.capture()->camera_index(c.args[0]) : -1;
+    if (cam < 0) return fail("no camera named '" + c.args[0] + "'"), 0;
+    const MaskEditor* e = studio_.find_mask_edit(cam, studio_.frame_index());
+    out_ << "mask " << c.args[0] << " frame " << studio_.frame_index() << ": ";
+    if (!e) out_ << "not edited";
+    else
+      out_ << cv::countNonZero(e->mask()) << " px, " << (e->dirty() ? "unsaved" : "saved") << ", undo "
+           << (e->can_undo() ? "yes" : "no") << ", redo " << (e->can_redo() ? "yes" : "no");
+    out_ << ", brush " << studio_.brush_radius() << " px" << std::endl;
+    next();
+    return 1;
+  }
+  return -1;
+}
+
+// A brush stroke through image points: move onto the first, press, move through the others one
+// per frame, release, move away.
+bool ScriptRunner::stroke(const ScriptCommand& c) {
+  SyntheticInput& in = host_.input();
+  const int cam = studio_.capture() ? studio_.capture()->camera_index(c.args[0]) : -1;
+  if (cam < 0 || studio_.mask_camera() != cam) return fail("paint mode is not on in camera '" + c.args[0] + "' (mask_mode first)"), false;
+  const int points = static_cast<int>(c.args.size() - 1) / 2;
+  const auto point = [&](int i) {
+    const Eigen::Vector2d uv(std::stod(c.args[static_cast<size_t>(1 + 2 * i)]), std::stod(c.args[static_cast<size_t>(2 + 2 * i)]));
+    return studio_.image_to_screen(c.args[0], uv);
+  };
+  if (phase_ == 0) studio_.set_brush(studio_.brush_radius(), c.name == "erase");
+  if (phase_ <= points) {
+    const auto s = point(std::max(0, phase_ - 1));
+    if (!s) return fail("camera " + c.args[0] + "'s view is not shown"), false;
+    in.mouse_x = static_cast<float>(s->x());
+    in.mouse_y = static_cast<float>(s->y());
+    in.mouse_down[0] = phase_ >= 1;
+  } else if (phase_ == points + 1) {
+    in.mouse_down[0] = false;
+  } else {
+    in.mouse_x = in.mouse_y = -1;
+    next();
+    return true;
+  }
+  ++phase_;
+  return true;
 }
 
 // Keyboard focus, questions and closing: -1 when `c` is none of these, else 1 to draw a frame

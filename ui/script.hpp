@@ -5,7 +5,7 @@
 //   open PATH                      open a capture or project, wait until its views are shown
 //   frame N                        set the current frame, wait until its views are shown
 //   play | pause                   playback
-//   key NAME                       press and release left|right|space|home|end
+//   key NAME                       press and release left|right|space|home|end|[|]|ctrl+z|ctrl+y
 //   select_joint NAME              select a joint by its name (elbow_l, wrist_r, head_top, ...) or
 //                                  a bone's name (the joint at the bone's origin)
 //   drag_joint_image CAMERA DX DY  drag the selected joint in CAMERA's image view by (DX, DY)
@@ -42,6 +42,12 @@
 //   export                         the dialog's Export button (asks before overwriting)
 //   wait_file REL TIMEOUT_MS       until the project folder holds REL (a stage's output)
 //   wait_closed TIMEOUT_MS         until the studio's window has closed (ends the script)
+//   mask_mode CAMERA|off           paint the shown frame's mask in CAMERA's view (issue 23)
+//   brush RADIUS                   the brush radius in image pixels (keys [ and ] also change it)
+//   paint|erase CAMERA U V [U V ...]   a brush stroke through image pixels (U, V) with mouse
+//                                  events on the view: paint adds to the mask, erase removes
+//   mask_undo | mask_redo | mask_save   the mask toolbar's Undo, Redo and Save
+//   print_mask CAMERA              "mask CAMERA frame T: N px, unsaved|saved, undo yes|no, ..."
 //   quit
 #include <chrono>
 #include <iosfwd>
@@ -85,6 +91,8 @@ class ScriptRunner {
   void next();
   int step_checks(const ScriptCommand& c);
   int step_joints(const ScriptCommand& c);
+  int step_masks(const ScriptCommand& c);
+  bool stroke(const ScriptCommand& c);
   bool drag(const std::string& view, double dx, double dy);
 
   Studio& studio_;

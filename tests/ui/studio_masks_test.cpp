@@ -1,0 +1,208 @@
+// Mask painting in the studio (issue 23, item 6), headless: a disc painted, undone, painted again
+// and a stroke erased in a camera view are saved to masks/ exactly; a camera without masks gets
+// its segmentation written first; the next reconstruct reruns from the silhouettes on.
+#include <cmath>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/capture/capture.hpp"
+#include "core/pipeline/reconstruct.hpp"
+#include "core/silhouette/capture_silhouettes.hpp"
+#include "tests/test_support.hpp"
+#include "tests/ui/demo_fixture.hpp"
+#include "ui/host.hpp"
+#include "ui/mask_editor.hpp"
+#include "ui/script.hpp"
+#include "ui/studio.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace pl = tt::pipeline;
+using tt::test::run_script;
+
+// Distance of pixel centre (x, y) to the segment a-b.
+double segment_distance(double x, double y, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d p(x, y), d = b - a;
+  const double s = d.squaredNorm() > 0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+  return (p - (a + s * d)).norm();
+}
+
+// Sets or clears every pixel within r of a-b; fails the test when a pixel centre lies so close to
+// the brush's edge that the screen round trip of the stroke could decide it either way.
+void expect_capsule(cv::Mat& m, const Eigen::Vector2d& a, const Eigen::Vector2d& b, double r, bool erase) {
+  for (int y = 0; y < m.rows; ++y)
+    for (int x = 0; x < m.cols; ++x) {
+      const double d = segment_distance(x, y, a, b);
+      ASSERT_GT(std::abs(d - r), 1e-3) << "ambiguous pixel " << x << "," << y;
+      if (d <= r) m.at<std::uint8_t>(y, x) = erase ? 0 : 255;
+    }
+}
+
+// The line of `turntable reconstruct PROJECT --plan` for a stage ("  reuse   silhouettes ..."),
+// or everything it printed when there is none.
+std::string plan_line(const fs::path& project, const std::string& stage) {
+  const auto r = tt::test::run_cli("reconstruct " + project.string() + " --plan --quiet");
+  std::istringstream in(r.out);
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream words(line);
+    std::string action, name;
+    if (words >> action >> name && name == stage) return line;
+  }
+  return r.out;
+}
+
+TEST(MaskEditor, StrokesUndoRedoAndDirty) {
+  tt::ui::MaskEditor e(cv::Mat::zeros(40, 50, CV_8UC1));
+  EXPECT_FALSE(e.dirty());
+  e.begin_stroke(false, 3);
+  e.stroke_to({10, 10});
+  e.stroke_to({30, 10});
+  e.end_stroke();
+  EXPECT_TRUE(e.dirty());
+  EXPECT_EQ(e.mask().at<std::uint8_t>(13, 20), 255);  // 3 px below the segment's middle
+  EXPECT_EQ(e.mask().at<std::uint8_t>(14, 20), 0);
+  EXPECT_EQ(e.mask().at<std::uint8_t>(10, 33), 255);  // the round cap
+  EXPECT_EQ(e.mask().at<std::uint8_t>(10, 34), 0);
+  const int painted = cv::countNonZero(e.mask());
+  e.begin_stroke(true, 2);
+  e.stroke_to({20, 10});
+  e.end_stroke();
+  EXPECT_EQ(e.mask().at<std::uint8_t>(10, 20), 0);
+  ASSERT_TRUE(e.undo());
+  EXPECT_EQ(cv::countNonZero(e.mask()), painted);
+  ASSERT_TRUE(e.undo());
+  EXPECT_EQ(cv::countNonZero(e.mask()), 0);
+  EXPECT_FALSE(e.dirty());  // back to the loaded mask
+  EXPECT_FALSE(e.undo());
+  ASSERT_TRUE(e.redo());
+  ASSERT_TRUE(e.redo());
+  EXPECT_FALSE(e.redo());
+  EXPECT_EQ(e.mask().at<std::uint8_t>(10, 20), 0);
+  e.mark_saved();
+  EXPECT_FALSE(e.dirty());
+  e.undo();
+  EXPECT_TRUE(e.dirty());
+}
+
+TEST(StudioMasks, PaintUndoPaintEraseSaveWritesTheMaskExactly) {
+  tt::test::TempDir dir;
+  setenv("XDG_CONFIG_HOME", (dir / "config").c_str(), 1);
+  const auto demo = tt::test::make_demo(dir.path());
+  // The silhouettes stage once, so that a plan can reuse it.
+  pl::ReconstructOptions o;
+  o.settings = pl::open_project(demo.project).settings;
+  o.until = "silhouettes";
+  pl::reconstruct(pl::open_project(demo.project), o, {});
+  EXPECT_NE(plan_line(demo.project, "silhouettes").find("reuse"), std::string::npos) << plan_line(demo.project, "silhouettes");
+  const fs::path png = demo.capture / "masks" / "L" / "0001.png";
+  cv::Mat expected = cv::imread(png.string(), cv::IMREAD_GRAYSCALE) >= 128;
+  ASSERT_FALSE(expected.empty());
+  const Eigen::Vector2d a(40.37, 30.61), b(250.37, 40.61), e0(150.3, 110.2), e1(175.6, 118.9);
+  const fs::path shot = tt::test::output_dir() / "ui_mask_paint.png";
+  {
+    auto host = tt::ui::create_headless_host(1280, 800);
+    tt::ui::Studio studio(*host);
+    const auto r = run_script(studio, *host,
+                              "open " + demo.capture.string() + "\n"
+                              "frame 1\n"
+                              "mask_mode L\n"
+                              "brush 9.5\n"
+                              "paint L 40.37 30.61\n"
+                              "print_mask L\n"
+                              "mask_undo\n"
+                              "print_mask L\n"
+                              "paint L 250.37 40.61\n"
+                              "key ]\n"
+                              "erase L 150.3 110.2 175.6 118.9\n"
+                              "print_mask L\n"
+                              "close_window\n"  // unsaved edits: it asks, and No keeps them
+                              "confirm no\n"
+                              "screenshot " + shot.string() + "\n"
+                              "mask_save\n"
+                              "print_mask L\n"
+                              "print_stale\n");
+    ASSERT_FALSE(r.failed) << r.error << "\n" << r.out;
+    EXPECT_NE(r.out.find("asked: 1 edited mask(s) are not saved"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("undo no, redo yes"), std::string::npos) << r.out;       // after the undo
+    EXPECT_NE(r.out.find("unsaved, undo yes, redo no, brush 12 px"), std::string::npos) << r.out;  // ] grew 9.5 to 12
+    EXPECT_NE(r.out.find("saved 1 edited mask(s)"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(": saved, undo yes"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("stale"), std::string::npos);
+    EXPECT_NE(r.out.substr(r.out.find("stale")).find("loop"), std::string::npos) << r.out;
+    EXPECT_EQ(studio.unsaved_masks(), 0);
+  }
+  // Disc a was undone; disc b painted with radius 9.5, the stroke erased with radius 12.
+  expect_capsule(expected, b, b, 9.5, false);
+  expect_capsule(expected, e0, e1, 12, true);
+  const cv::Mat saved = cv::imread(png.string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(saved.type(), CV_8UC1);
+  ASSERT_EQ(saved.size(), expected.size());
+  EXPECT_EQ(cv::countNonZero(saved != expected), 0);
+  EXPECT_EQ(saved.at<std::uint8_t>(cvRound(a.y()), cvRound(a.x())), expected.at<std::uint8_t>(cvRound(a.y()), cvRound(a.x())));
+  for (const auto& f : fs::directory_iterator(png.parent_path())) EXPECT_EQ(f.path().extension(), ".png") << f.path();
+  // The silhouettes stage's key hashes every mask: the next run starts from the silhouettes.
+  const std::string line = plan_line(demo.project, "silhouettes");
+  EXPECT_NE(line.find("run"), std::string::npos) << line;
+  EXPECT_EQ(line.find("reuse"), std::string::npos) << line;
+}
+
+// A keyed capture without masks: two cameras, three frames, a dark figure on blue.
+tt::capture::Capture keyed_capture(const fs::path& root) {
+  tt::capture::Capture cap;
+  cap.root = root;
+  for (const char* name : {"L", "R"}) {
+    tt::capture::Camera c;
+    c.name = name;
+    c.width = 320;
+    c.height = 240;
+    c.K << 300, 0, 159.5, 0, 300, 119.5, 0, 0, 1;
+    c.world_to_camera(2, 3) = 3.0;
+    cap.cameras.push_back(c);
+  }
+  for (int t = 0; t < 3; ++t) cap.frames.push_back({t, Eigen::Matrix4d::Identity()});
+  tt::capture::write_capture_json(cap);
+  for (int c = 0; c < 2; ++c)
+    for (int t = 0; t < 3; ++t) {
+      cv::Mat img(240, 320, CV_8UC3, cv::Scalar(200, 95, 30));
+      cv::rectangle(img, cv::Rect(130 + 5 * t, 40, 60, 150), cv::Scalar(40, 40, 170), cv::FILLED);
+      cv::circle(img, {160 + 5 * t, 28}, 16, cv::Scalar(90, 120, 200), cv::FILLED);
+      tt::capture::write_image(cap, c, t, img);
+    }
+  return tt::capture::read_capture(root);
+}
+
+TEST(StudioMasks, ACameraWithoutMasksGetsItsSegmentationWrittenFirst) {
+  tt::test::TempDir dir;
+  setenv("XDG_CONFIG_HOME", (dir / "config").c_str(), 1);
+  const tt::capture::Capture cap = keyed_capture(dir / "cap");
+  std::vector<cv::Mat> seg;
+  for (int t = 0; t < 3; ++t) seg.push_back(tt::silhouette::camera_mask(cap, 0, t));
+  auto host = tt::ui::create_headless_host(1024, 700);
+  tt::ui::Studio studio(*host);
+  const auto r = run_script(studio, *host,
+                            "open " + cap.root.string() + "\n"
+                            "frame 1\n"
+                            "mask_mode L\n"
+                            "brush 6\n"
+                            "paint L 40.5 200.5 60.5 200.5\n"
+                            "mask_save\n");
+  ASSERT_FALSE(r.failed) << r.error << "\n" << r.out;
+  ASSERT_TRUE(cap.has_masks(0));
+  EXPECT_FALSE(fs::exists(cap.root / "masks" / "R"));  // the other camera is untouched
+  cv::Mat painted = seg[1].clone();
+  expect_capsule(painted, {40.5, 200.5}, {60.5, 200.5}, 6, false);
+  for (int t = 0; t < 3; ++t) {
+    const cv::Mat m = cap.load_mask(0, t);
+    EXPECT_EQ(cv::countNonZero(m != (t == 1 ? painted : seg[static_cast<size_t>(t)])), 0) << "frame " << t;
+  }
+  EXPECT_NE(studio.messages().size(), 0u);
+  bool said = false;
+  for (const auto& m : studio.messages()) said = said || m.find("segmentation of 3 frame(s) of camera L") != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
+}  // namespace
