@@ -35,15 +35,14 @@ void MaskEditor::begin_stroke(bool erase, double radius_px) {
   in_stroke_ = true;
   erase_ = erase;
   radius_ = std::max(0.5, radius_px);
-  has_last_ = false;
+  stroke_.clear();
   version_ = next_version_++;
 }
 
 void MaskEditor::stroke_to(const Eigen::Vector2d& uv) {
   if (!in_stroke_) return;
-  stamp_capsule(mask_, has_last_ ? last_ : uv, uv, radius_, erase_);
-  last_ = uv;
-  has_last_ = true;
+  stamp_capsule(mask_, stroke_.empty() ? uv : stroke_.back(), uv, radius_, erase_);
+  stroke_.push_back(uv);
   version_ = next_version_++;
 }
 

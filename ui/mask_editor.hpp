@@ -28,6 +28,8 @@ class MaskEditor {
   void stroke_to(const Eigen::Vector2d& uv);
   void end_stroke();
   bool in_stroke() const { return in_stroke_; }
+  /// The points of the current or last stroke, as painted (image pixels).
+  const std::vector<Eigen::Vector2d>& last_stroke() const { return stroke_; }
 
   bool can_undo() const { return !undo_.empty(); }
   bool can_redo() const { return !redo_.empty(); }
@@ -45,8 +47,7 @@ class MaskEditor {
   unsigned long version_ = 0, saved_version_ = 0, next_version_ = 1;
   bool in_stroke_ = false, erase_ = false;
   double radius_ = 1;
-  Eigen::Vector2d last_ = Eigen::Vector2d::Zero();
-  bool has_last_ = false;
+  std::vector<Eigen::Vector2d> stroke_;
 };
 
 /// Sets (value 255) or clears (0) every pixel whose centre lies within r of the segment a-b.

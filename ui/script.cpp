@@ -543,7 +543,13 @@ bool ScriptRunner::stroke(const ScriptCommand& c) {
   } else if (phase_ == points + 1) {
     in.mouse_down[0] = false;
   } else {
+    // What the brush went through: ImGui puts the mouse on whole screen pixels.
     in.mouse_x = in.mouse_y = -1;
+    if (const MaskEditor* e = studio_.find_mask_edit(cam, studio_.frame_index())) {
+      out_ << "stroke " << c.args[0] << " " << c.name << " radius " << studio_.brush_radius() << " through" << std::setprecision(17);
+      for (const auto& p : e->last_stroke()) out_ << " " << p.x() << " " << p.y();
+      out_ << std::setprecision(6) << std::endl;
+    }
     next();
     return true;
   }

@@ -45,7 +45,9 @@
 //   mask_mode CAMERA|off           paint the shown frame's mask in CAMERA's view (issue 23)
 //   brush RADIUS                   the brush radius in image pixels (keys [ and ] also change it)
 //   paint|erase CAMERA U V [U V ...]   a brush stroke through image pixels (U, V) with mouse
-//                                  events on the view: paint adds to the mask, erase removes
+//                                  events on the view: paint adds to the mask, erase removes;
+//                                  prints "stroke CAMERA paint|erase radius R through U V ..."
+//                                  with the points as painted (the mouse is on whole screen pixels)
 //   mask_undo | mask_redo | mask_save   the mask toolbar's Undo, Redo and Save
 //   print_mask CAMERA              "mask CAMERA frame T: N px, unsaved|saved, undo yes|no, ..."
 //   quit

@@ -141,7 +141,7 @@ Studio::ViewMask Studio::view_mask(ImageViewState& v, const ImageCache::Entry* c
   return out;
 }
 
-// One row above the views while painting: paint or erase, the brush radius, undo, redo, save.
+// Two rows above the painted view: paint or erase and the brush radius; undo, redo, save, done.
 void Studio::draw_mask_toolbar() {
   const std::string& name = cap_->cameras[static_cast<size_t>(mask_.camera)].name;
   ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "Mask %s:", name.c_str());
@@ -154,7 +154,6 @@ void Studio::draw_mask_toolbar() {
   ImGui::SetNextItemWidth(90);
   if (ImGui::SliderFloat("radius [ ]", &r, 1.f, 60.f, "%.0f px")) set_brush(r, mask_.erase);
   const MaskEditor* e = find_mask_edit(mask_.camera, frame_);
-  ImGui::SameLine();
   ImGui::BeginDisabled(!e || !e->can_undo());
   if (ImGui::SmallButton("Undo")) undo_mask();
   ImGui::EndDisabled();

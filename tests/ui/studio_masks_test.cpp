@@ -24,22 +24,42 @@ namespace fs = std::filesystem;
 namespace pl = tt::pipeline;
 using tt::test::run_script;
 
-// Distance of pixel centre (x, y) to the segment a-b.
-double segment_distance(double x, double y, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  const Eigen::Vector2d p(x, y), d = b - a;
-  const double s = d.squaredNorm() > 0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
-  return (p - (a + s * d)).norm();
-}
-
-// Sets or clears every pixel within r of a-b; fails the test when a pixel centre lies so close to
-// the brush's edge that the screen round trip of the stroke could decide it either way.
+// Sets or clears every pixel whose centre lies within r of a-b (the points are the ones the
+// studio painted through, printed in full, so that no pixel on the brush's edge is in doubt).
 void expect_capsule(cv::Mat& m, const Eigen::Vector2d& a, const Eigen::Vector2d& b, double r, bool erase) {
+  const Eigen::Vector2d d = b - a;
   for (int y = 0; y < m.rows; ++y)
     for (int x = 0; x < m.cols; ++x) {
-      const double d = segment_distance(x, y, a, b);
-      ASSERT_GT(std::abs(d - r), 1e-3) << "ambiguous pixel " << x << "," << y;
-      if (d <= r) m.at<std::uint8_t>(y, x) = erase ? 0 : 255;
+      const Eigen::Vector2d p(x, y);
+      const double s = d.squaredNorm() > 0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+      if ((p - (a + s * d)).squaredNorm() <= r * r) m.at<std::uint8_t>(y, x) = erase ? 0 : 255;
     }
+}
+
+// A stroke as the script printed it: "stroke CAM paint|erase radius R through U V U V ...".
+struct Stroke {
+  bool erase = false;
+  double radius = 0;
+  std::vector<Eigen::Vector2d> points;
+};
+std::vector<Stroke> strokes(const std::string& out) {
+  std::vector<Stroke> v;
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream w(line);
+    std::string word, cam, kind, through;
+    Stroke s;
+    if (!(w >> word >> cam >> kind >> through >> s.radius >> through) || word != "stroke") continue;
+    s.erase = kind == "erase";
+    for (double u, vv; w >> u >> vv;) s.points.emplace_back(u, vv);
+    v.push_back(s);
+  }
+  return v;
+}
+
+// Applies a printed stroke to an expected mask: the capsules between its points.
+void apply(cv::Mat& m, const Stroke& s) {
+  for (size_t i = 0; i < s.points.size(); ++i) expect_capsule(m, s.points[i ? i - 1 : 0], s.points[i], s.radius, s.erase);
 }
 
 // The line of `turntable reconstruct PROJECT --plan` for a stage ("  reuse   silhouettes ..."),
@@ -92,16 +112,16 @@ TEST(StudioMasks, PaintUndoPaintEraseSaveWritesTheMaskExactly) {
   tt::test::TempDir dir;
   setenv("XDG_CONFIG_HOME", (dir / "config").c_str(), 1);
   const auto demo = tt::test::make_demo(dir.path());
-  // The silhouettes stage once, so that a plan can reuse it.
+  // The silhouettes (always read afresh) and the plain hull once, so that a plan can reuse the hull.
   pl::ReconstructOptions o;
   o.settings = pl::open_project(demo.project).settings;
-  o.until = "silhouettes";
+  o.until = "sfs";
   pl::reconstruct(pl::open_project(demo.project), o, {});
-  EXPECT_NE(plan_line(demo.project, "silhouettes").find("reuse"), std::string::npos) << plan_line(demo.project, "silhouettes");
+  EXPECT_NE(plan_line(demo.project, "sfs").find("reuse"), std::string::npos) << plan_line(demo.project, "sfs");
   const fs::path png = demo.capture / "masks" / "L" / "0001.png";
   cv::Mat expected = cv::imread(png.string(), cv::IMREAD_GRAYSCALE) >= 128;
   ASSERT_FALSE(expected.empty());
-  const Eigen::Vector2d a(40.37, 30.61), b(250.37, 40.61), e0(150.3, 110.2), e1(175.6, 118.9);
+  std::vector<Stroke> made;
   const fs::path shot = tt::test::output_dir() / "ui_mask_paint.png";
   {
     auto host = tt::ui::create_headless_host(1280, 800);
@@ -130,22 +150,32 @@ TEST(StudioMasks, PaintUndoPaintEraseSaveWritesTheMaskExactly) {
     EXPECT_NE(r.out.find("undo no, redo yes"), std::string::npos) << r.out;       // after the undo
     EXPECT_NE(r.out.find("unsaved, undo yes, redo no, brush 12 px"), std::string::npos) << r.out;  // ] grew 9.5 to 12
     EXPECT_NE(r.out.find("saved 1 edited mask(s)"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find(": saved, undo yes"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("px, saved, undo yes, redo no, brush 12 px"), std::string::npos) << r.out;
+    made = strokes(r.out);
     EXPECT_NE(r.out.find("stale"), std::string::npos);
     EXPECT_NE(r.out.substr(r.out.find("stale")).find("loop"), std::string::npos) << r.out;
     EXPECT_EQ(studio.unsaved_masks(), 0);
   }
-  // Disc a was undone; disc b painted with radius 9.5, the stroke erased with radius 12.
-  expect_capsule(expected, b, b, 9.5, false);
-  expect_capsule(expected, e0, e1, 12, true);
+  // The first disc was undone; the second painted with radius 9.5, the stroke erased with radius
+  // 12, each where the mouse went (within a screen pixel of the script's points).
+  ASSERT_EQ(made.size(), 3u);
+  EXPECT_LT((made[1].points.front() - Eigen::Vector2d(250.37, 40.61)).norm(), 1.5);
+  EXPECT_LT((made[2].points.back() - Eigen::Vector2d(175.6, 118.9)).norm(), 1.5);
+  EXPECT_EQ(made[1].radius, 9.5);
+  EXPECT_EQ(made[2].radius, 12);
+  EXPECT_TRUE(made[2].erase);
+  cv::Mat undone = expected.clone();
+  apply(undone, made[0]);
+  apply(expected, made[1]);
+  apply(expected, made[2]);
   const cv::Mat saved = cv::imread(png.string(), cv::IMREAD_UNCHANGED);
   ASSERT_EQ(saved.type(), CV_8UC1);
   ASSERT_EQ(saved.size(), expected.size());
   EXPECT_EQ(cv::countNonZero(saved != expected), 0);
-  EXPECT_EQ(saved.at<std::uint8_t>(cvRound(a.y()), cvRound(a.x())), expected.at<std::uint8_t>(cvRound(a.y()), cvRound(a.x())));
+  EXPECT_GT(cv::countNonZero(undone & ~saved), 200);  // the undone disc is not in the file
   for (const auto& f : fs::directory_iterator(png.parent_path())) EXPECT_EQ(f.path().extension(), ".png") << f.path();
-  // The silhouettes stage's key hashes every mask: the next run starts from the silhouettes.
-  const std::string line = plan_line(demo.project, "silhouettes");
+  // The silhouettes stage's key hashes every mask: the next run starts from the silhouettes on.
+  const std::string line = plan_line(demo.project, "sfs");
   EXPECT_NE(line.find("run"), std::string::npos) << line;
   EXPECT_EQ(line.find("reuse"), std::string::npos) << line;
 }
@@ -194,7 +224,9 @@ TEST(StudioMasks, ACameraWithoutMasksGetsItsSegmentationWrittenFirst) {
   ASSERT_TRUE(cap.has_masks(0));
   EXPECT_FALSE(fs::exists(cap.root / "masks" / "R"));  // the other camera is untouched
   cv::Mat painted = seg[1].clone();
-  expect_capsule(painted, {40.5, 200.5}, {60.5, 200.5}, 6, false);
+  const auto made = strokes(r.out);
+  ASSERT_EQ(made.size(), 1u) << r.out;
+  apply(painted, made[0]);
   for (int t = 0; t < 3; ++t) {
     const cv::Mat m = cap.load_mask(0, t);
     EXPECT_EQ(cv::countNonZero(m != (t == 1 ? painted : seg[static_cast<size_t>(t)])), 0) << "frame " << t;
