@@ -290,6 +290,7 @@ void Studio::reload_outputs() {
     const fs::path skel_file = project_->path("skeleton.json");
     if (fs::exists(skel_file)) {
       auto s = pipeline::load_placed_skeleton(skel_file);
+      if (s.source == "auto") auto_fit_ = s;
       if (s.source != "edited" || editor_.empty()) editor_.open(std::move(s), skel_file);
     }
     live_poses_.reset();

@@ -54,8 +54,10 @@ TEST(StudioSkeletonSource, EditMarksEditedUndoIsAutoAndOnlyAnEditReachesTheLoop)
   EXPECT_EQ(a["heldout_jaccard"].dump(), b["heldout_jaccard"].dump());
 
   // An edit that stays: the loop takes the placement, says so, and keeps the label.
-  const auto r2 = tt::test::run_script(studio, *host, drag_elbow() + "assert_source edited\n" + quick_loop() +
-                                                          "assert_source edited\n");
+  // (The drag moves the forearm off the demo's thin arm: the loop asks first, and yes runs it.)
+  std::string loop = quick_loop();
+  loop.insert(loop.find("wait_job"), "confirm yes\n");
+  const auto r2 = tt::test::run_script(studio, *host, drag_elbow() + "assert_source edited\n" + loop + "assert_source edited\n");
   ASSERT_FALSE(r2.failed) << r2.error << "\n" << r2.out;
   EXPECT_EQ(read(undone.project / "report.json")["skeleton_source"], "edited");
   EXPECT_NE(read(untouched.project / "final/skeleton.json"), read(undone.project / "final/skeleton.json"));
