@@ -18,6 +18,20 @@ endif()
 # Release with assertions: keep assert() on everywhere (internal invariants, ARCHITECTURE.md).
 string(REPLACE "-DNDEBUG" "" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
 string(REPLACE "-DNDEBUG" "" CMAKE_C_FLAGS_RELEASE "${CMAKE_C_FLAGS_RELEASE}")
+string(REPLACE "-DNDEBUG" "" CMAKE_CXX_FLAGS_RELWITHDEBINFO "${CMAKE_CXX_FLAGS_RELWITHDEBINFO}")
+string(REPLACE "-DNDEBUG" "" CMAKE_C_FLAGS_RELWITHDEBINFO "${CMAKE_C_FLAGS_RELWITHDEBINFO}")
+
+# Sanitizers for every target (./turntable test --sanitize / --tsan), e.g. "address,undefined".
+# UBSan findings abort, so a finding fails its test instead of scrolling past.
+set(TT_SANITIZE "" CACHE STRING "Sanitizers applied to every target (address,undefined or thread)")
+if(TT_SANITIZE)
+  add_compile_options(-fsanitize=${TT_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${TT_SANITIZE})
+  if(TT_SANITIZE MATCHES "undefined")
+    add_compile_options(-fno-sanitize-recover=all)
+    add_link_options(-fno-sanitize-recover=all)
+  endif()
+endif()
 
 # Warnings apply to our own targets only (tt_warnings), never to generated/third-party code.
 add_library(tt_warnings INTERFACE)

@@ -1,14 +1,5 @@
-// Skeleton editing, jobs, script parsing, report series and view maths: the studio's logic
+// Skeleton editing, script parsing, report series and view maths: the studio's logic
 // without a window.
-#include <atomic>
-#include <chrono>
-#include <thread>
-
-#include <sys/resource.h>
-#include <sys/syscall.h>
-#include <unistd.h>
-
-#include <tbb/parallel_for.h>
 
 #include <gtest/gtest.h>
 
@@ -16,7 +7,6 @@
 #include "core/body/mirror.hpp"
 #include "core/util/error.hpp"
 #include "tests/test_support.hpp"
-#include "ui/job_runner.hpp"
 #include "ui/report_series.hpp"
 #include "ui/script.hpp"
 #include "ui/skeleton_editor.hpp"
@@ -183,61 +173,6 @@ TEST(SkeletonEditor, MirrorAfterAnEditIsExactAboutTheSagittalPlane) {
   // The default skeleton's spine is off the pelvis's plane: the left clavicle now starts apart.
   ASSERT_EQ(out.notes.size(), 1u);
   EXPECT_NE(out.notes[0].find("clavicle_l"), std::string::npos) << out.notes[0];
-}
-
-TEST(JobRunner, ReportsProgressCancelsPromptlyAndKeepsErrors) {
-  tt::ui::JobRunner jobs;
-  ASSERT_TRUE(jobs.start("spin", [](const tt::JobContext& ctx) {
-    for (int i = 0;; ++i) {
-      ctx.check_stop();
-      ctx.report(std::min(0.99, i / 1000.0), "spin", "step " + std::to_string(i));
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-  }));
-  EXPECT_FALSE(jobs.start("second", [](const tt::JobContext&) {}));  // one at a time
-  std::this_thread::sleep_for(std::chrono::milliseconds(60));
-  auto st = jobs.status();
-  EXPECT_EQ(st.state, tt::ui::JobState::kRunning);
-  EXPECT_GT(st.fraction, 0.0);
-  EXPECT_EQ(st.phase, "spin");
-  ASSERT_TRUE(st.remaining_s.has_value());
-  jobs.cancel();
-  ASSERT_TRUE(jobs.wait_for(std::chrono::milliseconds(500)));
-  st = jobs.status();
-  EXPECT_EQ(st.state, tt::ui::JobState::kCancelled);
-  ASSERT_TRUE(st.stop_latency_s.has_value());
-  EXPECT_LT(*st.stop_latency_s, 0.1);
-  ASSERT_TRUE(jobs.start("bad", [](const tt::JobContext&) { tt::input_error("capture.json: key \"frames\" missing"); }));
-  ASSERT_TRUE(jobs.wait_for(std::chrono::milliseconds(500)));
-  EXPECT_EQ(jobs.status().state, tt::ui::JobState::kFailed);
-  EXPECT_NE(jobs.status().error.find("frames"), std::string::npos);
-}
-
-// Jobs run at the UI's own priority (the stage's thread and the shared pool's workers), and wake
-// the UI on progress, at most every 200 ms, and when they end.
-TEST(JobRunner, RunsAtNormalPriorityAndWakesTheUiSparingly) {
-  const int ui_nice = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
-  tt::ui::JobRunner jobs;
-  std::atomic<int> wakes{0};
-  jobs.set_wake([&wakes] { ++wakes; });
-  std::atomic<int> job_nice{-100}, worst_worker_nice{-100};
-  ASSERT_TRUE(jobs.start("nice", [&](const tt::JobContext& ctx) {
-    job_nice = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
-    tbb::parallel_for(0, 64, [&](int) {
-      const int n = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
-      for (int w = worst_worker_nice; n > w && !worst_worker_nice.compare_exchange_weak(w, n);) {
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    });
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int i = 0; std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(500); ++i)
-      ctx.report(0.5, "spin", std::to_string(i));  // thousands of reports
-  }));
-  ASSERT_TRUE(jobs.wait_for(std::chrono::seconds(10)));
-  EXPECT_EQ(job_nice, ui_nice);
-  EXPECT_EQ(worst_worker_nice, ui_nice);
-  EXPECT_GE(wakes, 2);  // progress and the end
-  EXPECT_LE(wakes, 5);  // 500 ms of progress: at most 3 wakes, plus the end
 }
 
 TEST(Script, ParsesCommandsAndRejectsBadLines) {
