@@ -9,6 +9,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(TT_WERROR "Treat warnings in our own code as errors" OFF)
 option(TT_BUILD_TESTS "Build the test suite" ON)
 option(TT_BUILD_BENCH "Build the micro-benchmarks" ON)
+option(TT_FUZZ "Build the libFuzzer targets of fuzz/ (clang++ only)" OFF)
 set(TT_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder of real data from outside the project (CMU mocap, MakeHuman, glTF samples)")
 
@@ -39,6 +40,12 @@ target_compile_options(tt_warnings INTERFACE -Wall -Wextra)
 if(TT_WERROR)
   target_compile_options(tt_warnings INTERFACE -Werror)
 endif()
+# Fuzzing: every library gets coverage instrumentation, ASan and UBSan; the targets add libFuzzer.
+if(TT_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_SOURCE_DIR}/third_party/cmake")
 add_subdirectory(third_party)
@@ -53,4 +60,7 @@ if(TT_BUILD_TESTS)
 endif()
 if(TT_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(TT_FUZZ)
+  add_subdirectory(fuzz)
 endif()
