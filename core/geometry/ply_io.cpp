@@ -1,5 +1,6 @@
 #include "core/geometry/ply_io.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -46,6 +47,15 @@ double read_binary(const char*& p, const std::string& t) {
   p += type_size(t);
   return v;
 }
+
+/// A list length or vertex index read as a double: InputError unless it fits an int.
+int to_int(double v, const std::string& where) {
+  if (!(v >= -2147483648.0 && v <= 2147483647.0)) input_error(where + ": list length or index out of range");
+  return static_cast<int>(v);
+}
+
+/// A colour channel clamped to 0..255 (NaN is 0), as converting a wider value is undefined.
+uint8_t to_channel(double v) { return v > 0 ? static_cast<uint8_t>(std::min(v, 255.0)) : 0; }
 
 }  // namespace
 
@@ -118,10 +128,10 @@ Mesh read_ply(const std::filesystem::path& path) {
         if (pr.count_type.empty()) {
           vals[k] = next(pr.type);
         } else {
-          const int c = static_cast<int>(next(pr.count_type));
+          const int c = to_int(next(pr.count_type), where);
           if (c < 0) input_error(where + ": negative list length");
           for (int j = 0; j < c; ++j) {
-            const int idx = static_cast<int>(next(pr.type));
+            const int idx = to_int(next(pr.type), where);
             if (is_face && (pr.name == "vertex_indices" || pr.name == "vertex_index")) poly.push_back(idx);
           }
         }
@@ -130,8 +140,7 @@ Mesh read_ply(const std::filesystem::path& path) {
         mesh.vertices.emplace_back(vals[ix], vals[iy], vals[iz]);
         if (inx >= 0 && iny >= 0 && inz >= 0) mesh.normals.emplace_back(vals[inx], vals[iny], vals[inz]);
         if (ir >= 0 && ig >= 0 && ib >= 0)
-          mesh.colors.push_back({static_cast<uint8_t>(vals[ir]), static_cast<uint8_t>(vals[ig]),
-                                 static_cast<uint8_t>(vals[ib])});
+          mesh.colors.push_back({to_channel(vals[ir]), to_channel(vals[ig]), to_channel(vals[ib])});
       } else if (is_face) {
         for (size_t j = 2; j < poly.size(); ++j) mesh.triangles.push_back({poly[0], poly[j - 1], poly[j]});
       }
