@@ -82,6 +82,7 @@ std::vector<double> distortion_of(const cv::FileNode& view, const std::string& w
 }
 
 std::string name_of(const cv::FileNode& view, size_t index) {
+  if (!view.isMap()) return std::to_string(index);  // FileNode::operator[] asserts on a non-map
   const cv::FileNode n = view["name"];
   if (n.isString()) return static_cast<std::string>(n);
   return std::to_string(index);
@@ -91,6 +92,7 @@ std::string name_of(const cv::FileNode& view, size_t index) {
 
 std::vector<ProjectionView> read_opencv_views(const fs::path& file) {
   const cv::FileStorage in = capture::open_opencv_file(file, "an OpenCV YAML/XML file");
+  if (!in.root().isMap()) input_error(file.string() + ": no \"views\" sequence (the top level is not a map)");
   const cv::FileNode seq = in["views"];
   if (seq.empty() || !seq.isSeq()) input_error(file.string() + ": no \"views\" sequence");
   std::vector<ProjectionView> views;
