@@ -47,14 +47,16 @@ Project open_project(const fs::path& root) {
   const fs::path f = root / "project.json";
   if (!fs::exists(f)) input_error(f.string() + ": missing (not a project folder)");
   const json j = read_json(f);
-  if (!j.is_object() || j.value("format", "") != "turntable-project" || !j.contains("capture"))
-    input_error(f.string() + ": not a turntable project (expected format \"turntable-project\" and key \"capture\")");
-  Project p;
-  p.root = fs::absolute(root);
-  p.capture = j["capture"].get<std::string>();
-  if (p.capture.is_relative()) p.capture = p.root / p.capture;
-  p.settings = settings_from_json(j.value("settings", json::object()), f.string());
-  return p;
+  return with_json_errors(f, [&] {
+    if (!j.is_object() || j.value("format", "") != "turntable-project" || !j.contains("capture"))
+      input_error(f.string() + ": not a turntable project (expected format \"turntable-project\" and key \"capture\")");
+    Project p;
+    p.root = fs::absolute(root);
+    p.capture = j["capture"].get<std::string>();
+    if (p.capture.is_relative()) p.capture = p.root / p.capture;
+    p.settings = settings_from_json(j.value("settings", json::object()), f.string());
+    return p;
+  });
 }
 
 std::string placed_skeleton_text(const PlacedSkeleton& s) {
@@ -66,8 +68,8 @@ std::string placed_skeleton_text(const PlacedSkeleton& s) {
 
 void save_placed_skeleton(const fs::path& file, const PlacedSkeleton& s) { write_file_atomic(file, placed_skeleton_text(s)); }
 
-PlacedSkeleton load_placed_skeleton(const fs::path& file) {
-  const json j = read_json(file);
+namespace {
+PlacedSkeleton placed_skeleton_from_json(const json& j, const fs::path& file) {
   PlacedSkeleton s;
   if (!j.contains("skeleton")) input_error(file.string() + ": missing key \"skeleton\"");
   s.skeleton = body::skeleton_from_json(j["skeleton"], file.string());
@@ -87,6 +89,12 @@ PlacedSkeleton load_placed_skeleton(const fs::path& file) {
   s.source = j.value("source", "auto");
   return s;
 }
+}  // namespace
+
+PlacedSkeleton load_placed_skeleton(const fs::path& file) {
+  const json j = read_json(file);
+  return with_json_errors(file, [&] { return placed_skeleton_from_json(j, file); });
+}
 
 void save_skinned_model(const fs::path& dir, const body::SkinnedModel& m) {
   fs::create_directories(dir);
@@ -102,11 +110,9 @@ void save_skinned_model(const fs::path& dir, const body::SkinnedModel& m) {
   write_json_atomic(dir / "skeleton.json", body::skeleton_to_json(m.skeleton));
 }
 
-body::SkinnedModel load_skinned_model(const fs::path& dir) {
-  body::SkinnedModel m;
-  m.rest = geometry::read_ply(dir / "rest.ply");
-  m.skeleton = body::skeleton_from_json(read_json(dir / "skeleton.json"), (dir / "skeleton.json").string());
-  const json w = read_json(dir / "weights.json");
+namespace {
+/// weights.json's influences for m's vertices and bones.
+void read_weights(const fs::path& dir, const json& w, body::SkinnedModel& m) {
   const auto& inf = w.at("influences");
   if (inf.size() != m.rest.vertices.size())
     input_error((dir / "weights.json").string() + ": " + std::to_string(inf.size()) + " weight rows for " +
@@ -115,12 +121,26 @@ body::SkinnedModel load_skinned_model(const fs::path& dir) {
   m.weights.weight.assign(inf.size(), {0, 0, 0, 0});
   for (size_t k = 0; k < inf.size(); ++k)
     for (size_t i = 0; i < inf[k].size() && i < static_cast<size_t>(body::kMaxInfluences); ++i) {
-      const int b = inf[k][i][0].get<int>();
+      const json& bw = inf[k].at(i);
+      if (!bw.is_array() || bw.size() != 2 || !bw[0].is_number_integer() || !bw[1].is_number())
+        input_error((dir / "weights.json").string() + ": vertex " + std::to_string(k) + ": expected [bone, weight]");
+      const long long b = bw[0].get<long long>();
       if (b < 0 || b >= m.skeleton.bone_count())
         input_error((dir / "weights.json").string() + ": vertex " + std::to_string(k) + ": bone index out of range");
-      m.weights.bone[k][i] = b;
-      m.weights.weight[k][i] = inf[k][i][1].get<float>();
+      m.weights.bone[k][i] = static_cast<int>(b);
+      m.weights.weight[k][i] = bw[1].get<float>();
     }
+}
+}  // namespace
+
+body::SkinnedModel load_skinned_model(const fs::path& dir) {
+  body::SkinnedModel m;
+  m.rest = geometry::read_ply(dir / "rest.ply");
+  const fs::path sk = dir / "skeleton.json", wf = dir / "weights.json";
+  const json sj = read_json(sk);
+  m.skeleton = with_json_errors(sk, [&] { return body::skeleton_from_json(sj, sk.string()); });
+  const json w = read_json(wf);
+  with_json_errors(wf, [&] { read_weights(dir, w, m); });
   return m;
 }
 
@@ -132,11 +152,13 @@ void save_poses(const fs::path& file, const body::Skeleton& s, const std::vector
 
 std::vector<Eigen::VectorXd> load_poses(const fs::path& file, const body::Skeleton& s) {
   const json j = read_json(file);
-  std::vector<Eigen::VectorXd> out;
-  if (!j.contains("frames")) input_error(file.string() + ": missing key \"frames\"");
-  for (size_t t = 0; t < j["frames"].size(); ++t)
-    out.push_back(body::pose_from_json(s, j["frames"][t], file.string() + ": frame " + std::to_string(t)));
-  return out;
+  return with_json_errors(file, [&] {
+    std::vector<Eigen::VectorXd> out;
+    if (!j.contains("frames")) input_error(file.string() + ": missing key \"frames\"");
+    for (size_t t = 0; t < j["frames"].size(); ++t)
+      out.push_back(body::pose_from_json(s, j["frames"][t], file.string() + ": frame " + std::to_string(t)));
+    return out;
+  });
 }
 
 std::optional<FinalModel> load_final_model(const Project& p) {

@@ -21,6 +21,11 @@ std::string stage_key(const std::string& kind, const nlohmann::json& options, co
   return hash_text(s);
 }
 
+std::string recorded_key(const nlohmann::json& steps, const std::string& stage) {
+  const auto it = steps.find(stage);
+  return it != steps.end() && it->is_string() ? it->get<std::string>() : std::string();
+}
+
 StageLog::StageLog(std::filesystem::path file, bool reuse, std::set<std::string> force)
     : file_(std::move(file)), reuse_(reuse), force_(std::move(force)) {
   if (std::filesystem::exists(file_)) {
@@ -30,7 +35,7 @@ StageLog::StageLog(std::filesystem::path file, bool reuse, std::set<std::string>
 }
 
 bool StageLog::fresh(const std::string& stage, const std::string& key, const std::vector<std::filesystem::path>& outputs) {
-  if (!reuse_ || force_.count(stage) || j_.value(stage, "") != key) return false;
+  if (!reuse_ || force_.count(stage) || recorded_key(j_, stage) != key) return false;
   for (const auto& p : outputs)
     if (!std::filesystem::exists(p)) return false;
   reused_.push_back(stage);

@@ -17,6 +17,9 @@ std::string hash_text(const std::string& s);
 /// The key of a stage: hash of kind, options (dumped JSON) and the input keys in order.
 std::string stage_key(const std::string& kind, const nlohmann::json& options, const std::vector<std::string>& input_keys);
 
+/// The key steps.json records for a stage; empty when there is none or it is not a string.
+std::string recorded_key(const nlohmann::json& steps, const std::string& stage);
+
 class StageLog {
  public:
   /// reuse false: nothing is reused (every stage runs), the keys are still recorded.

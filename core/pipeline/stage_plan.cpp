@@ -159,7 +159,7 @@ std::vector<StagePlan> plan_reconstruct(const Project& p, const ReconstructOptio
   std::vector<StagePlan> plan;
   bool past_until = false;
   for (const auto& name : stage_names(S)) {
-    StagePlan sp{name, Action::kAlways, "", "", steps.value(name, "")};
+    StagePlan sp{name, Action::kAlways, "", "", recorded_key(steps, name)};
     if (past_until) {
       sp.action = Action::kSkip;
       sp.reason = "after --stage " + o.until;

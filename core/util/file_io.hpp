@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/util/error.hpp"
+
 namespace tt {
 
 namespace fs = std::filesystem;
@@ -27,6 +29,17 @@ std::string read_file(const fs::path& path);
 
 /// Reads and parses a JSON file; InputError naming the file and position on malformed JSON.
 nlohmann::json read_json(const fs::path& path);
+
+/// Runs read(), which interprets JSON from `file`: a key missing or of the wrong type (nlohmann's
+/// type and range errors) becomes an InputError naming the file.
+template <class F>
+auto with_json_errors(const fs::path& file, F&& read) -> decltype(read()) {
+  try {
+    return read();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(file.string() + ": " + e.what());
+  }
+}
 
 /// Writes JSON atomically, pretty-printed with 2 spaces.
 void write_json_atomic(const fs::path& path, const nlohmann::json& j);
