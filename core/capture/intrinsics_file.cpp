@@ -26,6 +26,8 @@ cv::FileStorage open_opencv_file(const std::filesystem::path& file, const std::s
     in.open(file.string(), cv::FileStorage::READ);
   } catch (const cv::Exception& e) {
     input_error(file.string() + ": not " + what + " (" + e.msg + ")");
+  } catch (const std::exception& e) {  // OpenCV 4.6's YAML parser lets length_error out on some text
+    input_error(file.string() + ": not " + what + " (" + e.what() + ")");
   }
   if (!in.isOpened()) input_error(file.string() + ": cannot read");
   return in;
