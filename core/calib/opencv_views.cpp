@@ -17,11 +17,23 @@ namespace {
 
 using P34 = Eigen::Matrix<double, 3, 4>;
 
+/// OpenCV allocates a matrix at its header's rows x cols before reading the data, so a header
+/// claiming more values than the data holds is refused first (100000 x 100000 would take 80 GB).
+void check_matrix_header(const cv::FileNode& n, const std::string& where, const char* key) {
+  if (!n.isMap()) return;
+  const double rows = n["rows"].real(), cols = n["cols"].real();
+  const double held = static_cast<double>(n["data"].size());
+  if (!(rows >= 0 && cols >= 0 && rows * cols <= held))
+    input_error(where + ": \"" + key + "\" is " + std::to_string(rows) + "x" + std::to_string(cols) + " but holds " +
+                std::to_string(static_cast<long long>(held)) + " values");
+}
+
 /// The first of `keys` present in the view's map as a finite matrix (empty when none is there).
 cv::Mat matrix_of(const cv::FileNode& view, std::initializer_list<const char*> keys, const std::string& where) {
   for (const char* key : keys) {
     const cv::FileNode n = view[key];
     if (n.empty()) continue;
+    check_matrix_header(n, where, key);
     cv::Mat m;
     try {
       n >> m;

@@ -28,7 +28,7 @@ const Target kTargets[] = {
 
 std::vector<fs::path> inputs_of(const std::string& name) {
   std::vector<fs::path> v;
-  for (const fs::path dir : {fs::path(TT_SOURCE_DIR) / "fuzz/corpus" / name, fs::path(TT_SOURCE_DIR) / "tests/fuzz" / name})
+  for (const fs::path& dir : {fs::path(TT_SOURCE_DIR) / "fuzz/corpus" / name, fs::path(TT_SOURCE_DIR) / "tests/fuzz" / name})
     if (fs::is_directory(dir))
       for (const auto& e : fs::directory_iterator(dir))
         if (e.is_regular_file()) v.push_back(e.path());
