@@ -3,6 +3,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/util/error.hpp"
+#include "core/util/file_io.hpp"
 
 namespace tt::capture {
 
@@ -18,9 +19,19 @@ cv::Mat read_matrix(const cv::FileStorage& in, const std::filesystem::path& file
   m.convertTo(m, CV_64F);
   return m;
 }
+/// OpenCV 4.6's XML parser reads past the end of a file cut off inside a tag (a segfault in
+/// libopencv_core), so such a file is refused before OpenCV sees it.
+void check_xml_not_cut(const std::filesystem::path& file) {
+  const std::string text = read_file(file);
+  const auto first = text.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos || text.compare(first, 5, "<?xml") != 0) return;
+  const auto open = text.rfind('<'), close = text.rfind('>');
+  if (close == std::string::npos || open > close) input_error(file.string() + ": XML cut short inside a tag");
+}
 }  // namespace
 
 cv::FileStorage open_opencv_file(const std::filesystem::path& file, const std::string& what) {
+  if (std::filesystem::is_regular_file(file)) check_xml_not_cut(file);
   cv::FileStorage in;
   try {
     in.open(file.string(), cv::FileStorage::READ);
