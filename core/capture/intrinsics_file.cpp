@@ -19,10 +19,11 @@ cv::Mat read_matrix(const cv::FileStorage& in, const std::filesystem::path& file
   m.convertTo(m, CV_64F);
   return m;
 }
-/// OpenCV 4.6's XML parser reads past the end of a file cut off inside a tag (a segfault in
-/// libopencv_core), so such a file is refused before OpenCV sees it.
+/// OpenCV 4.6's XML parser reads past the end of a file cut off inside a tag, and past a NUL byte
+/// (segfaults in libopencv_core), so such files are refused before OpenCV sees them.
 void check_xml_not_cut(const std::filesystem::path& file) {
   const std::string text = read_file(file);
+  if (text.find('\0') != std::string::npos) input_error(file.string() + ": a NUL byte (not a text file)");
   const auto first = text.find_first_not_of(" \t\r\n");
   if (first == std::string::npos || text.compare(first, 5, "<?xml") != 0) return;
   const auto open = text.rfind('<'), close = text.rfind('>');
