@@ -9,6 +9,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(TT_WERROR "Treat warnings in our own code as errors" OFF)
 option(TT_BUILD_TESTS "Build the test suite" ON)
 option(TT_BUILD_BENCH "Build the micro-benchmarks" ON)
+option(TT_FUZZ "Build the libFuzzer targets of fuzz/ (clang++ only)" OFF)
 set(TT_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder of real data from outside the project (CMU mocap, MakeHuman, glTF samples)")
 
@@ -18,12 +19,32 @@ endif()
 # Release with assertions: keep assert() on everywhere (internal invariants, ARCHITECTURE.md).
 string(REPLACE "-DNDEBUG" "" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
 string(REPLACE "-DNDEBUG" "" CMAKE_C_FLAGS_RELEASE "${CMAKE_C_FLAGS_RELEASE}")
+string(REPLACE "-DNDEBUG" "" CMAKE_CXX_FLAGS_RELWITHDEBINFO "${CMAKE_CXX_FLAGS_RELWITHDEBINFO}")
+string(REPLACE "-DNDEBUG" "" CMAKE_C_FLAGS_RELWITHDEBINFO "${CMAKE_C_FLAGS_RELWITHDEBINFO}")
+
+# Sanitizers for every target (./turntable test --sanitize / --tsan), e.g. "address,undefined".
+# UBSan findings abort, so a finding fails its test instead of scrolling past.
+set(TT_SANITIZE "" CACHE STRING "Sanitizers applied to every target (address,undefined or thread)")
+if(TT_SANITIZE)
+  add_compile_options(-fsanitize=${TT_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${TT_SANITIZE})
+  if(TT_SANITIZE MATCHES "undefined")
+    add_compile_options(-fno-sanitize-recover=all)
+    add_link_options(-fno-sanitize-recover=all)
+  endif()
+endif()
 
 # Warnings apply to our own targets only (tt_warnings), never to generated/third-party code.
 add_library(tt_warnings INTERFACE)
 target_compile_options(tt_warnings INTERFACE -Wall -Wextra)
 if(TT_WERROR)
   target_compile_options(tt_warnings INTERFACE -Werror)
+endif()
+# Fuzzing: every library gets coverage instrumentation, ASan and UBSan; the targets add libFuzzer.
+if(TT_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_SOURCE_DIR}/third_party/cmake")
@@ -39,4 +60,7 @@ if(TT_BUILD_TESTS)
 endif()
 if(TT_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(TT_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -17,11 +17,23 @@ namespace {
 
 using P34 = Eigen::Matrix<double, 3, 4>;
 
+/// OpenCV allocates a matrix at its header's rows x cols before reading the data, so a header
+/// claiming more values than the data holds is refused first (100000 x 100000 would take 80 GB).
+void check_matrix_header(const cv::FileNode& n, const std::string& where, const char* key) {
+  if (!n.isMap()) return;
+  const double rows = n["rows"].real(), cols = n["cols"].real();
+  const double held = static_cast<double>(n["data"].size());
+  if (!(rows >= 0 && cols >= 0 && rows * cols <= held))
+    input_error(where + ": \"" + key + "\" is " + std::to_string(rows) + "x" + std::to_string(cols) + " but holds " +
+                std::to_string(static_cast<long long>(held)) + " values");
+}
+
 /// The first of `keys` present in the view's map as a finite matrix (empty when none is there).
 cv::Mat matrix_of(const cv::FileNode& view, std::initializer_list<const char*> keys, const std::string& where) {
   for (const char* key : keys) {
     const cv::FileNode n = view[key];
     if (n.empty()) continue;
+    check_matrix_header(n, where, key);
     cv::Mat m;
     try {
       n >> m;
@@ -82,6 +94,7 @@ std::vector<double> distortion_of(const cv::FileNode& view, const std::string& w
 }
 
 std::string name_of(const cv::FileNode& view, size_t index) {
+  if (!view.isMap()) return std::to_string(index);  // FileNode::operator[] asserts on a non-map
   const cv::FileNode n = view["name"];
   if (n.isString()) return static_cast<std::string>(n);
   return std::to_string(index);
@@ -91,6 +104,7 @@ std::string name_of(const cv::FileNode& view, size_t index) {
 
 std::vector<ProjectionView> read_opencv_views(const fs::path& file) {
   const cv::FileStorage in = capture::open_opencv_file(file, "an OpenCV YAML/XML file");
+  if (!in.root().isMap()) input_error(file.string() + ": no \"views\" sequence (the top level is not a map)");
   const cv::FileNode seq = in["views"];
   if (seq.empty() || !seq.isSeq()) input_error(file.string() + ": no \"views\" sequence");
   std::vector<ProjectionView> views;

@@ -3,6 +3,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/util/error.hpp"
+#include "core/util/file_io.hpp"
 
 namespace tt::capture {
 
@@ -18,14 +19,27 @@ cv::Mat read_matrix(const cv::FileStorage& in, const std::filesystem::path& file
   m.convertTo(m, CV_64F);
   return m;
 }
+/// OpenCV 4.6's XML parser reads past the end of a file cut off inside a tag, and past a NUL byte
+/// (segfaults in libopencv_core), so such files are refused before OpenCV sees them.
+void check_xml_not_cut(const std::filesystem::path& file) {
+  const std::string text = read_file(file);
+  if (text.find('\0') != std::string::npos) input_error(file.string() + ": a NUL byte (not a text file)");
+  const auto first = text.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos || text.compare(first, 5, "<?xml") != 0) return;
+  const auto open = text.rfind('<'), close = text.rfind('>');
+  if (close == std::string::npos || open > close) input_error(file.string() + ": XML cut short inside a tag");
+}
 }  // namespace
 
 cv::FileStorage open_opencv_file(const std::filesystem::path& file, const std::string& what) {
+  if (std::filesystem::is_regular_file(file)) check_xml_not_cut(file);
   cv::FileStorage in;
   try {
     in.open(file.string(), cv::FileStorage::READ);
   } catch (const cv::Exception& e) {
     input_error(file.string() + ": not " + what + " (" + e.msg + ")");
+  } catch (const std::exception& e) {  // OpenCV 4.6's YAML parser lets length_error out on some text
+    input_error(file.string() + ": not " + what + " (" + e.what() + ")");
   }
   if (!in.isOpened()) input_error(file.string() + ": cannot read");
   return in;
