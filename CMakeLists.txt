@@ -35,11 +35,17 @@ if(TT_SANITIZE)
 endif()
 
 # Warnings apply to our own targets only (tt_warnings), never to generated/third-party code.
+# -Werror comes through a response file whose content follows TT_WERROR: switching it (CI=true
+# against a plain build) changes no compile command, so nothing is rebuilt; what is compiled
+# after the switch is compiled under the new setting (a fresh CI clone compiles everything).
 add_library(tt_warnings INTERFACE)
-target_compile_options(tt_warnings INTERFACE -Wall -Wextra)
+set(_werror_rsp "${CMAKE_BINARY_DIR}/werror.rsp")
 if(TT_WERROR)
-  target_compile_options(tt_warnings INTERFACE -Werror)
+  file(CONFIGURE OUTPUT "${_werror_rsp}" CONTENT "-Werror\n")
+else()
+  file(CONFIGURE OUTPUT "${_werror_rsp}" CONTENT "\n")
 endif()
+target_compile_options(tt_warnings INTERFACE -Wall -Wextra "@${_werror_rsp}")
 # Fuzzing: every library gets coverage instrumentation, ASan and UBSan; the targets add libFuzzer.
 if(TT_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all

@@ -365,7 +365,12 @@ void stage_refine(RunState& r, int k) {
     json proxies = json::array();
     const body::SkinnedModel carved_by = with_proxies(r, &proxies);
     out["limb_proxies"] = proxies;
-    geometry::Mesh refined = hull::extract(refine::bone_pieces(carved_by, r.poses, r.cap, carve_sils, ropt), r.hopt, r.ctx);
+    // The union's components: a limb carved apart by mis-tracked frames shows as many dropped.
+    hull::Stats union_stats;
+    geometry::Mesh refined =
+        hull::extract(refine::bone_pieces(carved_by, r.poses, r.cap, carve_sils, ropt), r.hopt, r.ctx, &union_stats);
+    out["union"] = {{"components", union_stats.components}, {"dropped_components", union_stats.dropped_components},
+                    {"dropped_triangles", union_stats.dropped_triangles}};
     out["refine_hull"] = since(t0);
     if (k == r.S.iterations && r.S.skinned_carve_px > 0) {
       // The last union is carved by the skinned model itself at the poses just tracked with
