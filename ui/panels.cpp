@@ -12,6 +12,7 @@
 #include "core/pipeline/settings.hpp"
 #include "core/pipeline/stage_plan.hpp"
 #include "core/util/error.hpp"
+#include "ui/plot_widget.hpp"
 #include "ui/report_series.hpp"
 #include "ui/studio.hpp"
 
@@ -344,38 +345,62 @@ void Studio::draw_jobs_panel() {
 }
 
 // ---------------------------------------------------------------- plots and summary (item 7)
+namespace {
+const char* const kPlotNames[] = {"energy", "E_sil", "Jaccard"};
+}  // namespace
+
+bool Studio::set_plot(const std::string& name) {
+  for (int i = 0; i < 3; ++i)
+    if (name == kPlotNames[i]) {
+      plot_choice_ = i;
+      return true;
+    }
+  return false;
+}
+
+// One plot at a time, filling the panel (three stacked ones would be too small to read): its
+// title says the quantity and unit, the axes carry labelled ticks, hovering shows the value.
 void Studio::draw_plots_panel() {
   if (report_.is_null()) {
     ImGui::TextDisabled("no report.json in the project yet (run the full loop)");
     return;
   }
   const auto series = find_series(report_);
-  const float plot_h = std::max(26.f, (ImGui::GetContentRegionAvail().y - 3 * ImGui::GetTextLineHeightWithSpacing()) / 3 - 8);
-  const auto plot = [&](const char* title, const Series* s) {
-    if (!s || s->values.empty()) {
-      ImGui::TextDisabled("%s: not in report.json", title);
-      return;
-    }
-    const auto [lo, hi] = std::minmax_element(s->values.begin(), s->values.end());
-    ImGui::Text("%s: %.4g .. %.4g", title, *lo, *hi);
-    if (ImGui::IsItemHovered()) ImGui::SetTooltip("report.json: %s (%zu values)", s->path.c_str(), s->values.size());
-    if (s->values.size() < 2) {
-      ImGui::TextDisabled("  one value: %.5g", s->values[0]);
-      return;
-    }
-    const float pad = 0.05f * (*hi - *lo) + 1e-9f;
-    ImGui::PlotLines(("##" + s->path).c_str(), s->values.data(), static_cast<int>(s->values.size()), 0, nullptr, *lo - pad,
-                     *hi + pad, ImVec2(std::max(40.f, ImGui::GetContentRegionAvail().x), plot_h));
-  };
   const auto first = [&](std::initializer_list<std::vector<std::string>> tries) -> const Series* {
     for (const auto& t : tries)
       if (const Series* s = pick_series(series, t)) return s;
     return nullptr;
   };
-  plot("energy per iteration (Fig. 8)", first({{"energy", "iteration", "total"}, {"energy", "iteration"}, {"energy"}}));
-  plot("E_sil per frame", first({{"sil", "frame"}}));
-  const Series* jac = first({{"jaccard", "frame", "refined"}, {"jaccard", "frame"}});
-  plot("held-out Jaccard per frame", jac);
+  struct Choice {
+    const char* name;
+    const Series* s;
+    LinePlot plot;
+  };
+  Choice choices[] = {
+      {kPlotNames[0], first({{"energy", "iteration", "total"}, {"energy", "iteration"}, {"energy"}}),
+       {"##plot_energy", "energy E after each tracking (Eq. 3, Fig. 8; dimensionless)", "iteration", nullptr, 0, 1, 1}},
+      {kPlotNames[1], first({{"sil", "frame"}}),
+       {"##plot_sil", "E_sil per frame (XOR pixels / image pixels, summed over views)", "frame", nullptr, 0, 0, 1}},
+      {kPlotNames[2], first({{"jaccard", "frame", "refined"}, {"jaccard", "frame"}}),
+       {"##plot_jaccard", "held-out Jaccard per frame (1 = the model's silhouette is exact)", "frame", nullptr, 0, 0, 1}}};
+  plot_choice_ = std::clamp(plot_choice_, 0, 2);
+  for (int i = 0; i < 3; ++i) {
+    if (i) ImGui::SameLine();
+    ImGui::RadioButton(choices[i].name, &plot_choice_, i);
+    char tip[200];
+    std::snprintf(tip, sizeof tip, "report.json: %s (%zu values)", choices[i].s ? choices[i].s->path.c_str() : "none",
+                  choices[i].s ? choices[i].s->values.size() : 0);
+    help_tip(tip);
+  }
+  Choice& c = choices[plot_choice_];
+  if (!c.s || c.s->values.empty()) {
+    ImGui::TextDisabled("%s: not in report.json", c.name);
+    return;
+  }
+  c.plot.y = c.s->values.data();
+  c.plot.count = static_cast<int>(c.s->values.size());
+  c.plot.height = std::max(120.f, ImGui::GetContentRegionAvail().y - 2);
+  shown_plot_ = ShownPlot{c.name, std::vector<float>(c.s->values), draw_line_plot(c.plot), c.plot.x0, c.plot.dx};
 }
 
 void Studio::draw_summary_panel() {

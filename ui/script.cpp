@@ -45,7 +45,9 @@ const std::map<std::string, std::pair<int, int>>& arity() {
       {"new_capture_run", {1, 2}}, {"new_capture_wait", {0, 1}},
       // mask painting (issue 23, item 6)
       {"mask_mode", {1, 1}},     {"brush", {1, 1}},         {"paint", {3, 41}},          {"erase", {3, 41}},
-      {"mask_undo", {0, 0}},     {"mask_redo", {0, 0}},     {"mask_save", {0, 0}},       {"print_mask", {1, 1}}};
+      {"mask_undo", {0, 0}},     {"mask_redo", {0, 0}},     {"mask_save", {0, 0}},       {"print_mask", {1, 1}},
+      // results people read (issue 24, item 6)
+      {"plot", {1, 1}},          {"hover_plot", {1, 1}},    {"print_plot", {0, 0}}};
   return a;
 }
 
@@ -146,7 +148,7 @@ std::vector<ScriptCommand> parse_script(const std::string& text, const std::stri
         (c.name == "assert_playing" && c.args[0] != "true" && c.args[0] != "false"))
       input_error(where + ":" + std::to_string(n) + ": " + c.name + ": unexpected '" + c.args[0] + "'");
     for (const char* numeric : {"frame", "wait_ms", "wait_frames", "wait_job", "assert_job_stopped_within_ms", "assert_frame",
-                                "wait_closed"})
+                                "wait_closed", "hover_plot"})
       if (c.name == numeric && !c.args.empty()) number(c, 0, where);
     if (c.name == "drag_joint_image") number(c, 1, where), number(c, 2, where);
     if (c.name == "wait_file") number(c, 1, where);
@@ -410,6 +412,7 @@ bool ScriptRunner::before_frame() {
     }
     if (int r = step_joints(c); r >= 0) return r > 0;
     if (int r = step_masks(c); r >= 0) return r > 0;
+    if (int r = step_results(c); r >= 0) return r > 0;
     if (n == "print_frame_times") {
       const auto& all = studio_.frame_times();
       std::vector<double> ms;

@@ -58,6 +58,10 @@
 //                                  with the points as painted (the mouse is on whole screen pixels)
 //   mask_undo | mask_redo | mask_save   the mask toolbar's Undo, Redo and Save
 //   print_mask CAMERA              "mask CAMERA frame T: N px, unsaved|saved, undo yes|no, ..."
+//   plot energy|E_sil|Jaccard      the Results page's plot to show
+//   hover_plot X                   the mouse over the shown plot at data x = X (iteration, frame)
+//   print_plot                     "plot NAME: N values; y ticks ...; x ticks ...; hovered x X
+//                                  value V" (the ticks as labelled, the sample under the mouse)
 //   quit
 #include <chrono>
 #include <iosfwd>
@@ -103,6 +107,7 @@ class ScriptRunner {
   int step_joints(const ScriptCommand& c);
   int step_new_capture(const ScriptCommand& c);
   int step_masks(const ScriptCommand& c);
+  int step_results(const ScriptCommand& c);
   bool stroke(const ScriptCommand& c);
   bool drag(const std::string& view, double dx, double dy);
 

@@ -725,7 +725,7 @@ void Studio::draw_layout() {
   }
   ImGui::End();
   // Right column: skeleton, jobs, plots and summary.
-  const float skel_h = std::floor(body_h * 0.40f), jobs_h = std::floor(body_h * 0.30f);
+  const float skel_h = std::floor(body_h * 0.37f), jobs_h = std::floor(body_h * 0.28f);
   place(left_w, menu_h, right_w, skel_h);
   ImGui::Begin("Skeleton", nullptr, fixed);
   draw_skeleton_panel();
@@ -736,6 +736,7 @@ void Studio::draw_layout() {
   ImGui::End();
   place(left_w, menu_h + skel_h + jobs_h, right_w, body_h - skel_h - jobs_h);
   ImGui::Begin("Results", nullptr, fixed);
+  shown_plot_.reset();
   if (ImGui::BeginTabBar("results")) {
     if (ImGui::BeginTabItem("Plots")) {
       draw_plots_panel();

@@ -27,6 +27,7 @@
 #include "ui/image_cache.hpp"
 #include "ui/job_runner.hpp"
 #include "ui/new_capture_wizard.hpp"
+#include "ui/plot_widget.hpp"
 #include "ui/mask_editor.hpp"
 #include "ui/skeleton_editor.hpp"
 #include "ui/studio_jobs.hpp"
@@ -96,6 +97,18 @@ class Studio {
   bool start_job(const std::string& name);
   const std::vector<std::string>& messages() const { return messages_; }
   void set_shading(Shading s) { shading_ = s; }
+  /// The Plots page's series: "energy", "E_sil" or "Jaccard" (false for another name).
+  bool set_plot(const std::string& name);
+  /// What the Plots page drew in the last frame (nullopt when it was not shown).
+  struct ShownPlot {
+    std::string name;
+    std::vector<float> values;
+    PlotDrawn drawn;
+    double x0 = 0, dx = 1;
+  };
+  const std::optional<ShownPlot>& shown_plot() const { return shown_plot_; }
+  /// The 3D view's colour bar in the last frame: "TITLE [LO..HI UNIT]", empty when none is shown.
+  const std::string& shown_legend() const { return shown_legend_; }
   void set_move_mode(MoveMode m) { move_mode_ = m; }
   /// Snap-to-silhouette: a drag released in a camera view puts the joint on the nearest point of
   /// the medial axis of that view's input silhouette (then IK, as during the drag).
@@ -231,6 +244,7 @@ class Studio {
   // viewport3d.cpp
   void draw_viewport(float w, float h);
   void render_viewport(int w, int h);
+  void draw_shading_legend(ImDrawList* dl, ImVec2 top_right);
   void rebuild_display_mesh();
   // panels.cpp
   void draw_scrubber();
@@ -295,6 +309,10 @@ class Studio {
   std::unique_ptr<render::GpuMesh> display_mesh_;
   std::unique_ptr<render::Texture> model_texture_;
   std::string display_mesh_key_, posed_key_;
+  Shading display_colours_ = Shading::kShaded;  // the false colours the display mesh carries
+  int plot_choice_ = 0;  // the Plots page's series: energy, E_sil, Jaccard
+  std::optional<ShownPlot> shown_plot_;
+  std::string shown_legend_;
   unsigned long posed_version_ = 0;
   Shading shading_ = Shading::kShaded;
   std::vector<float> gt_distance_;  // per model vertex (metres), for kDistanceToGt

@@ -12,6 +12,8 @@
 
 #include "core/geometry/ply_io.hpp"
 #include "core/pipeline/evaluate.hpp"
+#include "core/body/joint_handles.hpp"
+#include "ui/plot_widget.hpp"
 #include "ui/studio.hpp"
 
 namespace tt::ui {
@@ -20,17 +22,8 @@ namespace {
 
 ImVec2 iv(const Eigen::Vector2d& p) { return ImVec2(static_cast<float>(p.x()), static_cast<float>(p.y())); }
 
-// A perceptual-ish ramp: dark blue, cyan, green, yellow, red for 0..1.
-std::array<std::uint8_t, 3> ramp(float x) {
-  x = std::clamp(x, 0.f, 1.f);
-  static const float k[5][3] = {{0.1f, 0.1f, 0.5f}, {0.1f, 0.7f, 0.9f}, {0.2f, 0.85f, 0.3f}, {0.95f, 0.85f, 0.2f}, {0.9f, 0.15f, 0.1f}};
-  const float s = x * 4.f;
-  const int i = std::min(3, static_cast<int>(s));
-  const float f = s - static_cast<float>(i);
-  std::array<std::uint8_t, 3> c{};
-  for (int j = 0; j < 3; ++j) c[static_cast<size_t>(j)] = static_cast<std::uint8_t>(255.f * (k[i][j] * (1 - f) + k[i + 1][j] * f));
-  return c;
-}
+// Distances to the ground truth at or above this are drawn red (the colour bar says ">= 50 mm").
+constexpr float kDistanceRedM = 0.05f;
 
 }  // namespace
 
@@ -47,18 +40,45 @@ void Studio::rebuild_display_mesh() {
   geometry::Mesh m = base;
   if (weights) {
     m.colors.resize(m.vertices.size());
-    for (size_t k = 0; k < m.vertices.size(); ++k) m.colors[k] = ramp(model_->skinned->weights.of(k, selected_bone_));
+    for (size_t k = 0; k < m.vertices.size(); ++k) m.colors[k] = colour_ramp(model_->skinned->weights.of(k, selected_bone_));
   } else if (distance) {
     m.colors.resize(m.vertices.size());
-    for (size_t k = 0; k < m.vertices.size(); ++k) m.colors[k] = ramp(gt_distance_[k] / 0.05f);  // red at 5 cm
+    for (size_t k = 0; k < m.vertices.size(); ++k) m.colors[k] = colour_ramp(gt_distance_[k] / kDistanceRedM);
   } else if (m.colors.size() != m.vertices.size()) {
     m.colors.assign(m.vertices.size(), {200, 196, 188});
   }
   display_mesh_ = std::make_unique<render::GpuMesh>(m);
   display_mesh_key_ = key;
+  display_colours_ = weights ? Shading::kBoneWeights : distance ? Shading::kDistanceToGt : Shading::kShaded;
   posed_key_.clear();  // positions must be set again
   ++posed_version_;
   if (!model_->texture.empty() && !model_texture_) model_texture_ = std::make_unique<render::Texture>(model_->texture);
+}
+
+// The colour bar of a false-colour shading (bone weights, distance to ground truth) in the 3D
+// view's top right corner (`top_right`), when the model is drawn with it.
+void Studio::draw_shading_legend(ImDrawList* dl, ImVec2 top_right) {
+  shown_legend_.clear();
+  if (!model_ || !display_mesh_) return;
+  ColourBar bar;
+  if (display_colours_ == Shading::kBoneWeights && model_->skinned && selected_bone_ >= 0 &&
+      selected_bone_ < model_->skinned->skeleton.bone_count()) {
+    const std::string& bone = model_->skinned->skeleton.bones[static_cast<size_t>(selected_bone_)].name;
+    char title[200];
+    std::snprintf(title, sizeof title, "skinning weight of bone\n%s (%s)", bone.c_str(), body::segment_name(bone).c_str());
+    bar.title = title;
+  } else if (display_colours_ == Shading::kDistanceToGt) {
+    bar = ColourBar{"distance to ground truth\n(model vertex to true surface)", "mm", 0, 1000 * kDistanceRedM, true};
+  } else {
+    return;
+  }
+  const ImVec2 size = colour_bar_size(bar);
+  draw_colour_bar(dl, ImVec2(top_right.x - size.x, top_right.y), size, bar);
+  const AxisTicks t = nice_ticks(bar.lo, bar.hi, 6, false);
+  char what[320];
+  std::snprintf(what, sizeof what, "%s [%s..%s%s%s]", bar.title.c_str(), tick_label(bar.lo, t).c_str(), tick_label(bar.hi, t).c_str(),
+                bar.unit.empty() ? "" : " ", bar.unit.c_str());
+  shown_legend_ = what;
 }
 
 void Studio::render_viewport(int w, int h) {
@@ -206,6 +226,7 @@ void Studio::draw_viewport(float w, float h) {
     if (ImGui::IsMouseDragging(1, 1.f) || ImGui::IsMouseDragging(2, 1.f)) orbit_.pan(io.MouseDelta.x, io.MouseDelta.y, ch);
   }
   if (hovered && io.MouseWheel != 0) orbit_.zoom(io.MouseWheel);
+  draw_shading_legend(dl, ImVec2(p0.x + static_cast<float>(cw) - 8, p0.y + 8));
   dl->AddText(ImVec2(p0.x + 6, p0.y + static_cast<float>(ch) - 18), IM_COL32(170, 170, 170, 255),
               "left: orbit / drag joint   right: pan   wheel: zoom");
   dl->PopClipRect();
