@@ -42,7 +42,7 @@ JobRunner::~JobRunner() {
   }
 }
 
-bool JobRunner::start(const std::string& name, JobFn fn) {
+bool JobRunner::start(const std::string& name, JobFn fn, ProgressMap overall) {
   std::unique_lock<std::mutex> lock(mutex_);
   if (status_.state == JobState::kRunning) return false;
   lock.unlock();
@@ -53,6 +53,10 @@ bool JobRunner::start(const std::string& name, JobFn fn) {
   status_.state = JobState::kRunning;
   started_ = Clock::now();
   cancel_pending_ = false;
+  overall_ = std::move(overall);
+  time_left_ = TimeLeftEstimator{};
+  last_report_ = ProgressInfo{};
+  reported_ = false;
   lock.unlock();
   worker_ = std::jthread([this, fn = std::move(fn)](std::stop_token st) {
     JobContext ctx;
@@ -61,9 +65,7 @@ bool JobRunner::start(const std::string& name, JobFn fn) {
       std::function<void()> wake;
       {
         std::lock_guard<std::mutex> g(mutex_);
-        status_.fraction = std::clamp(p.fraction, 0.0, 1.0);
-        status_.phase = p.phase;
-        status_.message = p.message;
+        take_progress(p);
         const auto now = Clock::now();
         if (now - last_wake_ >= kWakeInterval) {
           last_wake_ = now;
@@ -84,6 +86,25 @@ bool JobRunner::start(const std::string& name, JobFn fn) {
     }
   });
   return true;
+}
+
+void JobRunner::take_progress(const ProgressInfo& p) {
+  last_report_ = p;
+  reported_ = true;
+  status_.phase_fraction = std::clamp(p.fraction, 0.0, 1.0);
+  status_.phase = p.phase;
+  status_.message = p.message;
+  refresh(std::chrono::duration<double>(Clock::now() - started_).count());
+}
+
+void JobRunner::refresh(double elapsed_s) const {
+  if (reported_) {
+    const double f = overall_ ? overall_(last_report_, elapsed_s) : status_.phase_fraction;
+    status_.fraction = std::max(status_.fraction, std::clamp(f, 0.0, 1.0));
+  }
+  time_left_.add(elapsed_s, status_.fraction);
+  status_.elapsed_s = elapsed_s;
+  status_.remaining_s = time_left_.remaining_s(elapsed_s);
 }
 
 void JobRunner::finish(JobState s, const std::string& error) {
@@ -122,12 +143,8 @@ bool JobRunner::running() const {
 
 JobStatus JobRunner::status() const {
   std::lock_guard<std::mutex> g(mutex_);
-  JobStatus s = status_;
-  if (s.state == JobState::kRunning) {
-    s.elapsed_s = std::chrono::duration<double>(Clock::now() - started_).count();
-    if (s.fraction > 0.01) s.remaining_s = s.elapsed_s * (1.0 - s.fraction) / s.fraction;
-  }
-  return s;
+  if (status_.state == JobState::kRunning) refresh(std::chrono::duration<double>(Clock::now() - started_).count());
+  return status_;
 }
 
 bool JobRunner::wait_for(std::chrono::milliseconds timeout) const {

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "core/util/job.hpp"
+#include "ui/time_left.hpp"
 
 namespace tt::ui {
 
@@ -23,16 +24,20 @@ const char* job_state_name(JobState s);
 struct JobStatus {
   std::string name;
   JobState state = JobState::kIdle;
-  double fraction = 0;
+  double fraction = 0;        // of the whole job (ProgressMap), never decreasing
+  double phase_fraction = 0;  // the last report's own fraction (of its phase)
   std::string phase, message, error;
   double elapsed_s = 0;
-  /// Remaining time extrapolated from the progress so far; nullopt before any progress.
+  /// Time left (TimeLeftEstimator on `fraction`); nullopt before 5% and 3 s, and when not running.
   std::optional<double> remaining_s;
   /// For a stopped job: seconds from cancel() to the worker's return.
   std::optional<double> stop_latency_s;
 };
 
 using JobFn = std::function<void(const JobContext&)>;
+/// Turns a job's reports into the whole job's fraction; called again with the last report as time
+/// passes (a stage that reports rarely). Without one, the largest fraction reported so far.
+using ProgressMap = std::function<double(const ProgressInfo& p, double elapsed_s)>;
 
 /// One job at a time (the studio's steps depend on each other's outputs).
 class JobRunner {
@@ -49,7 +54,7 @@ class JobRunner {
   void reset();
   /// Starts `fn` on a worker thread at normal priority; false (and nothing started) while
   /// another job runs.
-  bool start(const std::string& name, JobFn fn);
+  bool start(const std::string& name, JobFn fn, ProgressMap overall = {});
   /// Requests a stop; the worker returns at its next check_stop().
   void cancel();
   bool running() const;
@@ -61,11 +66,18 @@ class JobRunner {
   using Clock = std::chrono::steady_clock;
   void finish(JobState s, const std::string& error);
   void finish_locked(JobState s, const std::string& error);
+  void take_progress(const ProgressInfo& p);  // under mutex_
+  // The whole job's fraction and time left at `elapsed_s` (under mutex_; status() refreshes them).
+  void refresh(double elapsed_s) const;
   mutable std::mutex mutex_;
   mutable std::condition_variable done_cv_;
-  JobStatus status_;
+  mutable JobStatus status_;  // status() refreshes the fraction and the time left
   Clock::time_point started_, cancel_requested_;
   bool cancel_pending_ = false;
+  ProgressMap overall_;
+  mutable TimeLeftEstimator time_left_;
+  ProgressInfo last_report_;
+  bool reported_ = false;
   std::function<void()> wake_;
   Clock::time_point last_wake_;
   std::jthread worker_;

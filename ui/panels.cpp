@@ -15,6 +15,7 @@
 #include "ui/plot_widget.hpp"
 #include "ui/report_series.hpp"
 #include "ui/studio.hpp"
+#include "ui/time_left.hpp"
 
 namespace tt::ui {
 
@@ -212,16 +213,20 @@ bool Studio::set_setting(const std::string& name, const std::string& value) {
 
 void Studio::refresh_plan_stale() {
   plan_stale_.clear();
+  plan_run_.clear();
   if (!project_ || !cap_) return;
   try {
     if (silhouettes_key_.empty()) silhouettes_key_ = pipeline::checked_silhouettes(*project_, *cap_, {}).key;
     const auto plan = pipeline::plan_reconstruct(*project_, loop_options(*project_), {}, &silhouettes_key_);
     bool any = false;
-    for (const auto& st : plan)
+    for (const auto& st : plan) {
       if (st.action == pipeline::StagePlan::Action::kRun) {
         plan_stale_.insert(step_of_stage(st.stage));
         any = true;
       }
+      if (st.action == pipeline::StagePlan::Action::kRun || st.action == pipeline::StagePlan::Action::kAlways)
+        plan_run_.push_back(st.stage);
+    }
     // The report is made by the evaluation of a whole run: stale when anything before it is.
     if (any || !std::filesystem::exists(project_->path("report.json"))) plan_stale_.insert("evaluate");
     if (any) plan_stale_.insert("loop");
@@ -327,15 +332,18 @@ void Studio::draw_jobs_panel() {
     return;
   }
   ImGui::Text("%s: %s", st.name.c_str(), job_state_name(st.state));
-  if (!st.phase.empty()) {
+  if (!st.phase.empty() && running) {
     ImGui::SameLine();
-    ImGui::TextDisabled("phase %s", st.phase.c_str());
+    ImGui::TextDisabled("now: %s", st.phase.c_str());
   }
-  char overlay[160];
-  std::snprintf(overlay, sizeof overlay, "%.0f%%  %s", 100 * st.fraction, st.message.c_str());
+  // The bar is the whole job's share done; the line under it says what runs now.
+  char overlay[64];
+  std::snprintf(overlay, sizeof overlay, "%.0f%% of the job", 100 * st.fraction);
   ImGui::ProgressBar(static_cast<float>(st.fraction), ImVec2(-1, 0), overlay);
-  if (st.remaining_s) ImGui::Text("elapsed %.1f s, about %.1f s left", st.elapsed_s, *st.remaining_s);
-  else ImGui::Text("elapsed %.1f s", st.elapsed_s);
+  if (running && !st.message.empty()) ImGui::TextDisabled("%s", st.message.c_str());
+  if (!running) ImGui::Text("took %.1f s", st.elapsed_s);
+  else if (st.remaining_s) ImGui::Text("elapsed %.0f s, %s", st.elapsed_s, time_left_text(*st.remaining_s).c_str());
+  else ImGui::Text("elapsed %.0f s, estimating the time left", st.elapsed_s);
   if (running) {
     ImGui::SameLine();
     if (ImGui::Button("Cancel")) request_cancel_job();

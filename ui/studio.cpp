@@ -404,7 +404,7 @@ bool Studio::start_job(const std::string& name) {
   in.export_request = export_request_;
   auto out = std::make_shared<JobOutputs>();
   auto run = step->run;
-  const bool ok = jobs_.start(name, [run, in, out](const JobContext& ctx) { run(ctx, in, *out); });
+  const bool ok = jobs_.start(name, [run, in, out](const JobContext& ctx) { run(ctx, in, *out); }, job_progress(name));
   if (!ok) {
     message("a job is already running");
     return false;

@@ -254,6 +254,9 @@ class Studio {
   void draw_settings_panel(const std::vector<std::string>& kinds = {});
   /// Recomputes plan_stale_ from the project folder (at open, after a settings change, after a job).
   void refresh_plan_stale();
+  /// How a step's reports become the whole job's fraction: the stages it runs (plan_run_) on one
+  /// bar (LoopProgress); empty for steps that are one stage of their own.
+  ProgressMap job_progress(const std::string& step) const;
   void draw_plots_panel();
   void draw_summary_panel();
   void draw_export_dialog();
@@ -296,6 +299,7 @@ class Studio {
   std::map<std::string, unsigned long> step_skeleton_version_;  // committed edits when each step last ran
   unsigned long committed_edits_ = 0;
   std::set<std::string> plan_stale_;  // steps whose stages a run would redo (refresh_plan_stale)
+  std::vector<std::string> plan_run_;  // the stages the loop would compute, in order (same plan)
   std::string silhouettes_key_;       // the silhouettes stage's key, read once per open
   JobState last_job_state_ = JobState::kIdle;
   bool auto_guess_ = false;  // the running job is the automatic guess started at open

@@ -30,7 +30,7 @@ TEST(JobRunner, ReportsProgressCancelsPromptlyAndKeepsErrors) {
     }
   }));
   EXPECT_FALSE(jobs.start("second", [](const tt::JobContext&) {}));  // one at a time
-  // Enough progress for an estimate (> 1 %), waited for: a loaded or sanitized run is slower.
+  // Some progress (> 1 %), waited for: a loaded or sanitized run is slower.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
   while (jobs.status().fraction <= 0.011 && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -38,7 +38,10 @@ TEST(JobRunner, ReportsProgressCancelsPromptlyAndKeepsErrors) {
   EXPECT_EQ(st.state, tt::ui::JobState::kRunning);
   EXPECT_GT(st.fraction, 0.0);
   EXPECT_EQ(st.phase, "spin");
-  ASSERT_TRUE(st.remaining_s.has_value());
+  // Too early for a time left (before 5% and 3 s it would be a guess that swings).
+  if (st.fraction < 0.05 || st.elapsed_s < 3) {
+    EXPECT_FALSE(st.remaining_s.has_value());
+  }
   jobs.cancel();
   ASSERT_TRUE(jobs.wait_for(std::chrono::milliseconds(500)));
   st = jobs.status();
@@ -49,6 +52,34 @@ TEST(JobRunner, ReportsProgressCancelsPromptlyAndKeepsErrors) {
   ASSERT_TRUE(jobs.wait_for(std::chrono::milliseconds(500)));
   EXPECT_EQ(jobs.status().state, tt::ui::JobState::kFailed);
   EXPECT_NE(jobs.status().error.find("frames"), std::string::npos);
+}
+
+// A job's progress map turns its reports into the whole job's fraction, which never goes back
+// even when a phase restarts its own; the phase's own fraction is kept beside it.
+TEST(JobRunner, TheBarShowsTheWholeJobThroughItsProgressMap) {
+  tt::ui::JobRunner jobs;
+  // Two phases of equal share, each reporting 0..1 of itself.
+  const tt::ui::ProgressMap halves = [](const tt::ProgressInfo& p, double) {
+    return (p.phase == "second" ? 0.5 : 0.0) + 0.5 * p.fraction;
+  };
+  std::vector<double> seen;
+  ASSERT_TRUE(jobs.start("two", [&](const tt::JobContext& ctx) {
+    ctx.report(0.8, "first");
+    seen.push_back(jobs.status().fraction);
+    ctx.report(0.1, "second");
+    seen.push_back(jobs.status().fraction);
+    ctx.report(0.05, "first");  // a stray late report of the first phase
+    seen.push_back(jobs.status().fraction);
+    seen.push_back(jobs.status().phase_fraction);
+  }, halves));
+  ASSERT_TRUE(jobs.wait_for(std::chrono::seconds(10)));
+  ASSERT_EQ(seen.size(), 4u);
+  EXPECT_DOUBLE_EQ(seen[0], 0.4);
+  EXPECT_DOUBLE_EQ(seen[1], 0.55);
+  EXPECT_DOUBLE_EQ(seen[2], 0.55);  // not back to 0.025
+  EXPECT_DOUBLE_EQ(seen[3], 0.05);
+  EXPECT_DOUBLE_EQ(jobs.status().fraction, 1.0);
+  EXPECT_FALSE(jobs.status().remaining_s.has_value());  // ended
 }
 
 // Jobs run at the UI's own priority (the stage's thread and the shared pool's workers), and wake
