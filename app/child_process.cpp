@@ -39,6 +39,8 @@ Child run_self(const std::vector<std::string>& args) {
   c.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   c.status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
   c.peak_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;  // KiB on Linux
+  const auto secs = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  c.cpu_s = secs(ru.ru_utime) + secs(ru.ru_stime);
   return c;
 }
 

@@ -9,6 +9,7 @@ namespace tt::app {
 struct Child {
   int status = -1;  // exit status, or 128 + signal
   double wall_s = 0, peak_mb = 0;
+  double cpu_s = 0;  // user + system CPU seconds of the child (all its threads)
   std::string out;  // standard output (standard error is inherited)
 };
 

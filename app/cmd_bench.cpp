@@ -23,6 +23,7 @@
 #include <thread>
 
 #include "app/bench_accuracy.hpp"
+#include "app/bench_studio.hpp"
 #include "app/child_process.hpp"
 #include "app/command.hpp"
 #include "core/body/skinning.hpp"
@@ -424,7 +425,8 @@ std::string markdown(const json& b) {
 }
 
 struct Args {
-  bool quick = false, json = false, accuracy = false;
+  bool quick = false, json = false, accuracy = false, studio = false;
+  double idle_s = 0;
   std::string out, backend = "cpu", cases, reconstruct_args;
   int repeat = 0, seeds = 1;
 };
@@ -443,6 +445,12 @@ int run_bench(const Args& a) {
   const int rep = a.repeat > 0 ? a.repeat : (a.quick ? 3 : 5);
   const int pipe_runs = a.repeat > 0 ? a.repeat : (a.quick ? 1 : 3);
   constexpr int kIterations = 4;
+  if (a.studio) {  // the demo capture: the built-in mannequin wobbling, 30 frames at 800x600
+    json synth_log;
+    const fs::path cap = make_capture(dir, 30, 800, 600, synth_log);
+    const double idle_s = a.idle_s > 0 ? a.idle_s : (a.quick ? 5 : 10);
+    return tt::app::run_studio_bench({dir, cap, pipe_runs, idle_s, a.json, machine_info()});
+  }
   json b;
   b["quick"] = a.quick;
   b["repeat"] = rep;
@@ -523,6 +531,13 @@ tt::app::Registrar reg("bench",
                                       "The accuracy suite instead: bodies x arm poses x still/wobble/large motion x camera "
                                       "layouts, realistic rendering; writes accuracy.json and accuracy.md (--quick: A-pose, "
                                       "standard layout, still and wobble)");
+                         sub.add_flag("--studio", a->studio,
+                                      "The studio's figures instead: the loop in the headless studio against `turntable "
+                                      "reconstruct` on the demo capture, frame times while it runs, the idle studio's CPU; "
+                                      "writes studio_bench.json and studio_bench.md (runs: --repeat, default 3, quick 1)");
+                         sub.add_option("--idle-seconds", a->idle_s, "Studio figures: how long the idle studio is measured "
+                                                                     "(default 10 s, quick 5 s)")
+                             ->check(CLI::Range(1.0, 600.0));
                          sub.add_option("--cases", a->cases, "Accuracy suite: only the cases whose name contains one of "
                                                              "these comma-separated words (e.g. makehuman,ring36)");
                          sub.add_option("--seeds", a->seeds, "Accuracy suite: motion seeds per moving case")

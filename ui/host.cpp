@@ -1,6 +1,8 @@
 #include "ui/host.hpp"
 
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <filesystem>
 #include <stdexcept>
 
@@ -169,7 +171,13 @@ class HeadlessHost final : public Host {
   bool open() const override { return !closed_; }
   void request_close() override { closed_ = true; }
   void keep_open() override { closed_ = false; }
+  void wake() override {
+    std::lock_guard<std::mutex> g(wake_mutex_);
+    woken_ = true;
+    wake_cv_.notify_all();
+  }
   void begin_frame() override {
+    wait_if_passive();
     ImGuiIO& io = ImGui::GetIO();
     io.DisplaySize = ImVec2(static_cast<float>(w_), static_cast<float>(h_));
     io.DisplayFramebufferScale = ImVec2(1, 1);
@@ -202,8 +210,23 @@ class HeadlessHost final : public Host {
   }
 
  private:
+  // While a script only waits (for a job, or idle), sleep as the window does in
+  // glfwWaitEventsTimeout: until the studio's idle wait ends or a job's progress wakes it.
+  void wait_if_passive() {
+    last_wait_s_ = 0;
+    if (idle_wait_s_ <= 0 || !input_.passive) return;
+    const auto t0 = std::chrono::steady_clock::now();
+    std::unique_lock<std::mutex> lock(wake_mutex_);
+    wake_cv_.wait_for(lock, std::chrono::duration<double>(idle_wait_s_), [this] { return woken_; });
+    woken_ = false;
+    last_wait_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
   int w_, h_;
   bool closed_ = false;
+  std::mutex wake_mutex_;
+  std::condition_variable wake_cv_;
+  bool woken_ = false;
   std::unique_ptr<render::GlContext> ctx_;
   std::unique_ptr<render::Framebuffer> fb_;
   std::chrono::steady_clock::time_point last_;

@@ -46,8 +46,9 @@ const std::map<std::string, std::pair<int, int>>& arity() {
       // mask painting (issue 23, item 6)
       {"mask_mode", {1, 1}},     {"brush", {1, 1}},         {"paint", {3, 41}},          {"erase", {3, 41}},
       {"mask_undo", {0, 0}},     {"mask_redo", {0, 0}},     {"mask_save", {0, 0}},       {"print_mask", {1, 1}},
-      // results people read (issue 24, item 6)
-      {"plot", {1, 1}},          {"hover_plot", {1, 1}},    {"print_plot", {0, 0}}};
+      // results and the idle studio (issue 24, item 6)
+      {"plot", {1, 1}},          {"hover_plot", {1, 1}},    {"print_plot", {0, 0}},      {"idle", {1, 1}},
+      {"print_job", {0, 0}}};
   return a;
 }
 
@@ -148,7 +149,7 @@ std::vector<ScriptCommand> parse_script(const std::string& text, const std::stri
         (c.name == "assert_playing" && c.args[0] != "true" && c.args[0] != "false"))
       input_error(where + ":" + std::to_string(n) + ": " + c.name + ": unexpected '" + c.args[0] + "'");
     for (const char* numeric : {"frame", "wait_ms", "wait_frames", "wait_job", "assert_job_stopped_within_ms", "assert_frame",
-                                "wait_closed", "hover_plot"})
+                                "wait_closed", "hover_plot", "idle"})
       if (c.name == numeric && !c.args.empty()) number(c, 0, where);
     if (c.name == "drag_joint_image") number(c, 1, where), number(c, 2, where);
     if (c.name == "wait_file") number(c, 1, where);
@@ -231,7 +232,7 @@ bool ScriptRunner::before_frame() {
     const ScriptCommand& c = cmds_[pc_];
     const double elapsed_ms = std::chrono::duration<double, std::milli>(Clock::now() - phase_start_).count();
     const std::string& n = c.name;
-    host_.input().passive = n == "wait_job";
+    host_.input().passive = n == "wait_job" || n == "idle";
     if (n == "open" || n == "frame") {
       if (phase_ == 0) {
         if (n == "open" && !studio_.open(c.args[0])) {

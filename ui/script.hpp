@@ -62,6 +62,10 @@
 //   hover_plot X                   the mouse over the shown plot at data x = X (iteration, frame)
 //   print_plot                     "plot NAME: N values; y ticks ...; x ticks ...; hovered x X
 //                                  value V" (the ticks as labelled, the sample under the mouse)
+//   idle SECONDS                   nothing to do for SECONDS, the host waiting for events as a
+//                                  window does; prints "idle S s: CPU C s, P% of a core, N frames"
+//                                  (the whole process's CPU time)
+//   print_job                      "job NAME STATE after S s" (the last job, its elapsed time)
 //   quit
 #include <chrono>
 #include <iosfwd>
@@ -126,6 +130,8 @@ class ScriptRunner {
   cv::Mat capture_;
   size_t frame_times_from_ = 0;
   double cpu_from_ = 0;
+  double idle_cpu0_ = 0;
+  size_t idle_frames0_ = 0;
   std::string error_;
 };
 

@@ -1,4 +1,8 @@
-// The script driver's commands for the Results plots (ui/script.hpp).
+// The script driver's commands for the Results plots, the job's progress and the idle studio
+// (ui/script.hpp).
+#include <sys/resource.h>
+
+#include <cmath>
 #include <iomanip>
 #include <ostream>
 
@@ -8,6 +12,14 @@
 namespace tt::ui {
 
 namespace {
+
+// CPU seconds (user + system) of the whole process, every thread included.
+double process_cpu_s() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  const auto s = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return s(ru.ru_utime) + s(ru.ru_stime);
+}
 
 void print_ticks(std::ostream& out, const char* what, const AxisTicks& t) {
   out << " " << what;
@@ -20,6 +32,7 @@ void print_ticks(std::ostream& out, const char* what, const AxisTicks& t) {
 // -1 when `c` is none of these, else 1 to draw a frame and 0 when the script failed.
 int ScriptRunner::step_results(const ScriptCommand& c) {
   const std::string& n = c.name;
+  const double elapsed_s = std::chrono::duration<double>(Clock::now() - phase_start_).count();
   if (n == "plot") {
     if (!studio_.set_plot(c.args[0])) return fail("plot: expected energy, E_sil or Jaccard"), 0;
     next();
@@ -44,6 +57,31 @@ int ScriptRunner::step_results(const ScriptCommand& c) {
       out_ << std::defaultfloat << std::setprecision(6) << " hovered x " << shown->x0 + h * shown->dx << " value "
            << shown->values[static_cast<size_t>(h)];
     out_ << std::endl;
+    next();
+    return 1;
+  }
+  if (n == "idle") {
+    // Nothing to do for SECONDS: the studio waits for events as a window does (the host sleeps
+    // in its idle wait); prints the process's CPU time over that wall time.
+    if (phase_ == 0) {
+      idle_cpu0_ = process_cpu_s();
+      idle_frames0_ = studio_.frame_times().size();
+      phase_ = 1;
+      phase_start_ = Clock::now();
+      return 1;
+    }
+    if (elapsed_s < std::stod(c.args[0])) return 1;
+    const double cpu = process_cpu_s() - idle_cpu0_;
+    out_ << std::fixed << std::setprecision(3) << "idle " << elapsed_s << " s: CPU " << cpu << " s, "
+         << 100 * cpu / elapsed_s << "% of a core, " << studio_.frame_times().size() - idle_frames0_ << " frames"
+         << std::endl;
+    next();
+    return 1;
+  }
+  if (n == "print_job") {
+    const JobStatus st = studio_.jobs().status();
+    out_ << std::fixed << std::setprecision(3) << "job " << (st.name.empty() ? "none" : st.name) << " "
+         << job_state_name(st.state) << " after " << st.elapsed_s << " s" << std::endl;
     next();
     return 1;
   }

@@ -1,5 +1,7 @@
 // The studio's results people read (issue 24, item 6), headless: the plots' axes and the value
-// under the mouse and the 3D view's colour bar.
+// under the mouse, the 3D view's colour bar, and an idle studio that waits instead of drawing.
+#include <sstream>
+
 #include <gtest/gtest.h>
 
 #include "core/util/file_io.hpp"
@@ -61,6 +63,24 @@ TEST_F(StudioResults, FalseColoursHaveAColourBarWithRangeUnitAndBone) {
   const int b = studio.selected_bone();
   ASSERT_GE(b, 0);
   EXPECT_NE(bar.find(studio.editor().current().skeleton.bones[static_cast<size_t>(b)].name), std::string::npos) << bar;
+}
+
+TEST_F(StudioResults, AnIdleStudioWaitsForEventsInsteadOfDrawing) {
+  auto host = tt::ui::create_headless_host(1280, 800);
+  tt::ui::Studio studio(*host);
+  const auto r = tt::test::run_script(studio, *host, "open " + demo_.project.string() + "\nwait_frames 5\nidle 2\n");
+  ASSERT_FALSE(r.failed) << r.error;
+  std::istringstream in(r.out.substr(r.out.find("idle ")));
+  std::string word;
+  double seconds = 0, cpu = 0, share = 0;
+  int frames = -1;
+  in >> word >> seconds >> word >> word >> cpu >> word >> share >> word >> word >> word >> word >> frames;
+  EXPECT_GE(seconds, 2.0) << r.out;
+  // A studio with nothing to do sleeps 2 s per frame (a window's glfwWaitEventsTimeout); one that
+  // spins draws hundreds of frames in 2 s.
+  EXPECT_GE(frames, 1) << r.out;
+  EXPECT_LE(frames, 8) << r.out;
+  EXPECT_GE(cpu, 0.0);
 }
 
 }  // namespace
