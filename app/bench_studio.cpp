@@ -112,13 +112,16 @@ json summary(const json& cli, const json& loop, const json& idle) {
 
 std::string yes(bool b) { return b ? "yes" : "**no**"; }
 
+double first_of(const json& a) { return a.is_array() && !a.empty() ? a[0].get<double>() : std::nan(""); }
+
 std::string markdown(const json& b) {
   const json& s = b["summary"];
   const json& m = b["machine"];
   std::ostringstream md;
   md << "Studio (`turntable bench --studio`), " << b["capture"].get<std::string>() << ", medians of " << b["runs"]
      << " interleaved runs; headless studio " << kStudioSize << " on " << m.value("gl", std::string("?")) << "; "
-     << m.value("cores", 0) << " cores; load average before/after " << b["load_before"] << " / " << b["load_after"] << ".\n\n"
+     << m.value("cores", 0) << " cores; 1-minute load average " << fmt("%.1f", first_of(b["load_before"])) << " before, "
+     << fmt("%.1f", first_of(b["load_after"])) << " after.\n\n"
      << "| figure | measured | target | met |\n|---|---:|---:|---|\n"
      << "| idle studio CPU (finished project open, " << fmt("%.0f", b["idle_s"].get<double>()) << " s, whole process) | "
      << fmt("%.1f%%", 100 * s["idle_cpu_share"].get<double>()) << " of a core | < 5% | "

@@ -17,12 +17,13 @@ std::string kind_of(const std::string& stage) {
   return stage;
 }
 
-// Typical seconds per stage kind on the demo capture (README's `turntable bench` figures).
+// Typical seconds per stage kind: the demo capture's report.json timings (`turntable bench
+// --studio`, 2 cores), scaled to a 50 s run; only their proportions matter.
 double default_seconds(const std::string& kind) {
-  static const std::map<std::string, double> s = {{"silhouettes", 0.7}, {"sfs", 0.6},   {"initial_hull", 2.0},
-                                                  {"fit", 0.5},         {"skin", 2.5},  {"track", 3.2},
-                                                  {"refine", 3.9},      {"final", 12.6}, {"texture", 4.0},
-                                                  {"evaluate", 2.0}};
+  static const std::map<std::string, double> s = {{"silhouettes", 0.3}, {"sfs", 0.5},    {"initial_hull", 1.0},
+                                                  {"fit", 0.1},         {"skin", 1.1},   {"track", 3.5},
+                                                  {"refine", 3.5},      {"final", 16.1}, {"texture", 1.4},
+                                                  {"evaluate", 1.7}};
   const auto it = s.find(kind);
   return it == s.end() ? 1.0 : it->second;
 }

@@ -65,7 +65,8 @@
 //   idle SECONDS                   nothing to do for SECONDS, the host waiting for events as a
 //                                  window does; prints "idle S s: CPU C s, P% of a core, N frames"
 //                                  (the whole process's CPU time)
-//   print_job                      "job NAME STATE after S s" (the last job, its elapsed time)
+//   print_job                      "job NAME STATE after S s: P% of the job, phase PHASE, about
+//                                  40 s left (41.2 s)" (the last job: time, bar, time left)
 //   quit
 #include <chrono>
 #include <iosfwd>

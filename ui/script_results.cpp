@@ -8,6 +8,7 @@
 
 #include "ui/script.hpp"
 #include "ui/studio.hpp"
+#include "ui/time_left.hpp"
 
 namespace tt::ui {
 
@@ -81,7 +82,11 @@ int ScriptRunner::step_results(const ScriptCommand& c) {
   if (n == "print_job") {
     const JobStatus st = studio_.jobs().status();
     out_ << std::fixed << std::setprecision(3) << "job " << (st.name.empty() ? "none" : st.name) << " "
-         << job_state_name(st.state) << " after " << st.elapsed_s << " s" << std::endl;
+         << job_state_name(st.state) << " after " << st.elapsed_s << " s: " << std::setprecision(1) << 100 * st.fraction
+         << "% of the job, phase " << (st.phase.empty() ? "-" : st.phase) << ", "
+         << (st.remaining_s ? time_left_text(*st.remaining_s) : "no time left shown");
+    if (st.remaining_s) out_ << " (" << *st.remaining_s << " s)";
+    out_ << std::endl;
     next();
     return 1;
   }

@@ -107,7 +107,10 @@ TEST(StageWeights, FromTheProjectsLastReportElseTypicalTimesScaledToIt) {
   EXPECT_DOUBLE_EQ(w[6].seconds, 7.0);  // texture and export
   // track_2 and evaluate are not in the report: typical times, as much slower as the report is.
   const auto typical = tt::ui::stage_weights({"track_2", "evaluate"}, nlohmann::json());
-  const double slower = (2.0 + 10.0 + 8.0 + 9.0 + 40.0 + 7.0) / (0.7 + 2.5 + 3.2 + 3.9 + 12.6 + 4.0);
+  const auto known = tt::ui::stage_weights({"silhouettes", "skin", "track_1", "refine_1", "final", "texture"}, nlohmann::json());
+  double typical_known = 0;
+  for (const auto& k : known) typical_known += k.seconds;
+  const double slower = (2.0 + 10.0 + 8.0 + 9.0 + 40.0 + 7.0) / typical_known;
   EXPECT_NEAR(w[4].seconds, typical[0].seconds * slower, 1e-9);
   EXPECT_NEAR(w[7].seconds, typical[1].seconds * slower, 1e-9);
 }
