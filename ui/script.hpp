@@ -58,6 +58,15 @@
 //                                  with the points as painted (the mouse is on whole screen pixels)
 //   mask_undo | mask_redo | mask_save   the mask toolbar's Undo, Redo and Save
 //   print_mask CAMERA              "mask CAMERA frame T: N px, unsaved|saved, undo yes|no, ..."
+//   plot energy|E_sil|Jaccard      the Results page's plot to show
+//   hover_plot X                   the mouse over the shown plot at data x = X (iteration, frame)
+//   print_plot                     "plot NAME: N values; y ticks ...; x ticks ...; hovered x X
+//                                  value V" (the ticks as labelled, the sample under the mouse)
+//   idle SECONDS                   nothing to do for SECONDS, the host waiting for events as a
+//                                  window does; prints "idle S s: CPU C s, P% of a core, N frames"
+//                                  (the whole process's CPU time)
+//   print_job                      "job NAME STATE after S s: P% of the job, phase PHASE, about
+//                                  40 s left (41.2 s)" (the last job: time, bar, time left)
 //   quit
 #include <chrono>
 #include <iosfwd>
@@ -103,6 +112,7 @@ class ScriptRunner {
   int step_joints(const ScriptCommand& c);
   int step_new_capture(const ScriptCommand& c);
   int step_masks(const ScriptCommand& c);
+  int step_results(const ScriptCommand& c);
   bool stroke(const ScriptCommand& c);
   bool drag(const std::string& view, double dx, double dy);
 
@@ -121,6 +131,8 @@ class ScriptRunner {
   cv::Mat capture_;
   size_t frame_times_from_ = 0;
   double cpu_from_ = 0;
+  double idle_cpu0_ = 0;
+  size_t idle_frames0_ = 0;
   std::string error_;
 };
 
