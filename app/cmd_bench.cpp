@@ -24,6 +24,7 @@
 
 #include "app/bench_accuracy.hpp"
 #include "app/bench_studio.hpp"
+#include "app/bench_util.hpp"
 #include "app/child_process.hpp"
 #include "app/command.hpp"
 #include "core/body/skinning.hpp"
@@ -50,18 +51,8 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 
 void log(const std::string& s) { std::cerr << "[bench] " << s << std::endl; }
 
-std::string fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using tt::app::fmt;
+using tt::app::median;
 
 double self_peak_mb() {
   rusage ru{};
