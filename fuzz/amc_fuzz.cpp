@@ -1,56 +1,19 @@
-// AMC: tt::body::parse_amc against a small fixed ASF (tests/body/asf_amc_test.cpp's kTinyAsf).
+// AMC: tt::body::parse_amc against a small fixed ASF, the ASF target's seed
+// fuzz/corpus/asf/tiny.asf (TT_FUZZ_TINY_ASF: its path, set by the build).
+#include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 #include "core/body/asf_amc.hpp"
 #include "fuzz/readers.hpp"
 
 namespace tt::fuzz {
 namespace {
-const char* kTinyAsf = R"(:version 1.10
-:name tiny
-:units
-  mass 1.0
-  length 0.45
-  angle deg
-:documentation
-  free text, ignored
-:root
-   order TX TY TZ RX RY RZ
-   axis XYZ
-   position 0 0 0
-   orientation 0 0 0
-:bonedata
-  begin
-     id 1
-     name upper
-     direction 1 0 0
-     length 10
-     axis 0 0 -90 XYZ
-    dof rx ry rz
-    limits (-90 90)
-           (-80 80)
-           (-70 70)
-  end
-  begin
-     id 2
-     name lower
-     direction 1 0 0
-     length 5
-     axis 0 0 -90 XYZ
-    dof rx
-    limits (0 170)
-  end
-:hierarchy
-  begin
-    root upper
-    upper lower
-  end
-)";
-
 const body::AsfSkeleton& tiny_asf() {
   static const body::AsfSkeleton asf = [] {
-    std::istringstream is(kTinyAsf);
-    return body::parse_asf(is, "tiny.asf");
+    std::ifstream is(TT_FUZZ_TINY_ASF);
+    if (!is) throw std::runtime_error(std::string("cannot read ") + TT_FUZZ_TINY_ASF);
+    return body::parse_asf(is, TT_FUZZ_TINY_ASF);
   }();
   return asf;
 }

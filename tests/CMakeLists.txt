@@ -32,7 +32,8 @@ foreach(d ${_dirs})
   if(room STREQUAL "fuzz")  # the fuzz targets' readers, replayed on their kept inputs
     file(GLOB _feeds CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/fuzz/*_fuzz.cpp")
     target_sources(test_fuzz PRIVATE ${_feeds})
-    target_compile_definitions(test_fuzz PRIVATE TT_FUZZ_NO_MAIN)
+    target_compile_definitions(test_fuzz PRIVATE TT_FUZZ_NO_MAIN
+                               TT_FUZZ_TINY_ASF="${PROJECT_SOURCE_DIR}/fuzz/corpus/asf/tiny.asf")
   endif()
   target_link_libraries(test_${room} PRIVATE GTest::gtest GTest::gtest_main GTest::gmock tt_warnings)
   tt_test_paths(test_${room})
