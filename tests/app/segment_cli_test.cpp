@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/capture/capture.hpp"
+#include "tests/fronto_capture.hpp"
 #include "tests/test_support.hpp"
 
 namespace {
@@ -13,17 +14,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path strip_capture(const fs::path& root) {
-  tt::capture::Capture cap;
-  cap.root = root;
-  tt::capture::Camera c;
-  c.name = "L";
-  c.width = 320;
-  c.height = 240;
-  c.K << 300, 0, 159.5, 0, 300, 119.5, 0, 0, 1;
-  c.world_to_camera(2, 3) = 3.0;
-  cap.cameras.push_back(c);
-  for (int t = 0; t < 3; ++t) cap.frames.push_back({t, Eigen::Matrix4d::Identity()});
-  tt::capture::write_capture_json(cap);
+  const tt::capture::Capture cap = tt::test::fronto_capture(root, {"L"}, 320, 240, 300, 3);
   for (int t = 0; t < 3; ++t) {
     cv::Mat img(240, 320, CV_8UC3, cv::Scalar(200, 95, 30));
     img(cv::Rect(0, 232, 320, 8)).setTo(cv::Scalar(30, 30, 30));                        // the strip

@@ -12,6 +12,7 @@
 #include "core/silhouette/segmentation.hpp"
 #include "core/silhouette/silhouette.hpp"
 #include "core/util/error.hpp"
+#include "tests/fronto_capture.hpp"
 #include "tests/test_support.hpp"
 
 using namespace tt;
@@ -375,19 +376,7 @@ TEST(Segmentation, HandNearOrOnTheBorderIsKept) {
 namespace {
 
 capture::Capture make_capture(const fs::path& root, bool keyed, bool with_background, cv::Mat* truth0 = nullptr) {
-  capture::Capture cap;
-  cap.root = root;
-  for (const char* name : {"L", "R"}) {
-    capture::Camera c;
-    c.name = name;
-    c.width = 800;
-    c.height = 600;
-    c.K << 700, 0, 399.5, 0, 700, 299.5, 0, 0, 1;
-    c.world_to_camera(2, 3) = 3.0;
-    cap.cameras.push_back(c);
-  }
-  for (int t = 0; t < 2; ++t) cap.frames.push_back({t, Eigen::Matrix4d::Identity()});
-  capture::write_capture_json(cap);
+  capture::Capture cap = test::fronto_capture(root, {"L", "R"}, 800, 600, 700, 2);
   cv::Mat plain(600, 800, CV_8UC3, cv::Scalar(128, 128, 128));
   for (int c = 0; c < 2; ++c) {
     for (int t = 0; t < 2; ++t) {

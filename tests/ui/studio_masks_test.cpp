@@ -12,6 +12,7 @@
 #include "core/pipeline/reconstruct.hpp"
 #include "core/silhouette/capture_silhouettes.hpp"
 #include "tests/test_support.hpp"
+#include "tests/fronto_capture.hpp"
 #include "tests/ui/demo_fixture.hpp"
 #include "ui/host.hpp"
 #include "ui/mask_editor.hpp"
@@ -182,19 +183,7 @@ TEST(StudioMasks, PaintUndoPaintEraseSaveWritesTheMaskExactly) {
 
 // A keyed capture without masks: two cameras, three frames, a dark figure on blue.
 tt::capture::Capture keyed_capture(const fs::path& root) {
-  tt::capture::Capture cap;
-  cap.root = root;
-  for (const char* name : {"L", "R"}) {
-    tt::capture::Camera c;
-    c.name = name;
-    c.width = 320;
-    c.height = 240;
-    c.K << 300, 0, 159.5, 0, 300, 119.5, 0, 0, 1;
-    c.world_to_camera(2, 3) = 3.0;
-    cap.cameras.push_back(c);
-  }
-  for (int t = 0; t < 3; ++t) cap.frames.push_back({t, Eigen::Matrix4d::Identity()});
-  tt::capture::write_capture_json(cap);
+  const tt::capture::Capture cap = tt::test::fronto_capture(root, {"L", "R"}, 320, 240, 300, 3);
   for (int c = 0; c < 2; ++c)
     for (int t = 0; t < 3; ++t) {
       cv::Mat img(240, 320, CV_8UC3, cv::Scalar(200, 95, 30));
