@@ -44,7 +44,8 @@ endforeach()
 # in one small executable, without GL or the pipeline. Not the TBB pool's tests: Debian's libtbb
 # is not instrumented, so TSan misses its joins and reports every loop's results (docs/reliability.md).
 if(TT_SANITIZE MATCHES "thread")
-  add_executable(test_threads util/job_test.cpp ui/job_runner_test.cpp "${PROJECT_SOURCE_DIR}/ui/job_runner.cpp")
+  add_executable(test_threads util/job_test.cpp ui/job_runner_test.cpp "${PROJECT_SOURCE_DIR}/ui/job_runner.cpp"
+                              "${PROJECT_SOURCE_DIR}/ui/time_left.cpp")
   target_include_directories(test_threads PRIVATE "${PROJECT_SOURCE_DIR}")
   target_link_libraries(test_threads PRIVATE tt_util GTest::gtest GTest::gtest_main tt_warnings)
   tt_test_paths(test_threads)

@@ -48,24 +48,18 @@ void MaskEditor::stroke_to(const Eigen::Vector2d& uv) {
 
 void MaskEditor::end_stroke() { in_stroke_ = false; }
 
-bool MaskEditor::undo() {
+bool MaskEditor::step_back(std::vector<Step>& from, std::vector<Step>& to) {
   if (in_stroke_) end_stroke();
-  if (undo_.empty()) return false;
-  redo_.push_back({version_, mask_});
-  mask_ = undo_.back().mask;
-  version_ = undo_.back().version;
-  undo_.pop_back();
+  if (from.empty()) return false;
+  to.push_back({version_, mask_});
+  mask_ = from.back().mask;
+  version_ = from.back().version;
+  from.pop_back();
   return true;
 }
 
-bool MaskEditor::redo() {
-  if (in_stroke_) end_stroke();
-  if (redo_.empty()) return false;
-  undo_.push_back({version_, mask_});
-  mask_ = redo_.back().mask;
-  version_ = redo_.back().version;
-  redo_.pop_back();
-  return true;
-}
+bool MaskEditor::undo() { return step_back(undo_, redo_); }
+
+bool MaskEditor::redo() { return step_back(redo_, undo_); }
 
 }  // namespace tt::ui

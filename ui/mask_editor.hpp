@@ -48,6 +48,10 @@ class MaskEditor {
   bool in_stroke_ = false, erase_ = false;
   double radius_ = 1;
   std::vector<Eigen::Vector2d> stroke_;
+
+  /// Undo (from undo_ to redo_) or redo (the other way): the latest state of `from` becomes the
+  /// mask, the present one goes onto `to`.
+  bool step_back(std::vector<Step>& from, std::vector<Step>& to);
 };
 
 /// Sets (value 255) or clears (0) every pixel whose centre lies within r of the segment a-b.
