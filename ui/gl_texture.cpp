@@ -1,4 +1,5 @@
 #include "ui/gl_texture.hpp"
+#include "ui/damage.hpp"
 
 #include <stdexcept>
 #include <utility>
@@ -36,6 +37,7 @@ void GlTexture::upload(const cv::Mat& image) {
   const GLint internal = img.channels() == 1 ? GL_R8 : img.channels() == 3 ? GL_RGB8 : GL_RGBA8;
   const GLenum type = img.channels() == 4 ? GL_UNSIGNED_INT_8_8_8_8_REV : GL_UNSIGNED_BYTE;
   glTexImage2D(GL_TEXTURE_2D, 0, internal, img.cols, img.rows, 0, fmt, type, img.data);
+  mark_textures_changed();
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);

@@ -1,6 +1,8 @@
 #include "ui/host.hpp"
 
 #include <chrono>
+#include <cstdlib>
+#include <string>
 #include <condition_variable>
 #include <mutex>
 #include <filesystem>
@@ -18,6 +20,7 @@
 #include "core/render/renderer.hpp"
 #include "core/util/error.hpp"
 #include "core/util/file_io.hpp"
+#include "ui/damage.hpp"
 #include "ui/window_context.hpp"
 
 namespace tt::ui {
@@ -75,6 +78,25 @@ cv::Mat read_back(int w, int h) {
   return flipped;
 }
 
+// Renders this frame's ImGui draw data into the bound framebuffer (of the display's size), which
+// holds the last frame: only the rectangle where the draw lists changed is cleared and drawn
+// (ui/damage.hpp). TT_STUDIO_FULL_REDRAW=1 redraws every frame whole, for comparison.
+void render_damaged(DamageTracker& damage) {
+  const char* full = std::getenv("TT_STUDIO_FULL_REDRAW");
+  if (full && *full && std::string(full) != "0") damage.invalidate();
+  ImDrawData& d = *ImGui::GetDrawData();
+  const DamageRect r = damage.update(d);
+  if (r.empty()) return;
+  DamageTracker::clip(d, r);
+  const int h = static_cast<int>(d.DisplaySize.y);
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(static_cast<int>(r.x0), h - static_cast<int>(r.y1), static_cast<int>(r.x1 - r.x0), static_cast<int>(r.y1 - r.y0));
+  glClearColor(0.1f, 0.1f, 0.11f, 1.f);
+  glClear(GL_COLOR_BUFFER_BIT);
+  glDisable(GL_SCISSOR_TEST);
+  ImGui_ImplOpenGL3_RenderDrawData(&d);
+}
+
 class WindowHost final : public Host {
  public:
   WindowHost(int w, int h, const std::string& title) : ctx_(w, h, title) {
@@ -107,11 +129,19 @@ class WindowHost final : public Host {
     ImGui::Render();
     int w, h;
     ctx_.framebuffer_size(w, h);
+    if (w <= 0 || h <= 0) return;  // minimised
+    // The window's back buffer is undefined after a swap, so the frame is kept in a framebuffer
+    // of ours and copied whole into the window.
+    if (!ui_fb_ || ui_fb_->width() != w || ui_fb_->height() != h) {
+      ui_fb_ = std::make_unique<render::Framebuffer>(w, h, 0);
+      damage_.invalidate();
+    }
+    ui_fb_->bind();
+    render_damaged(damage_);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+    glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     glViewport(0, 0, w, h);
-    glClearColor(0.1f, 0.1f, 0.11f, 1.f);
-    glClear(GL_COLOR_BUFFER_BIT);
-    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     if (capture) {
       glReadBuffer(GL_BACK);
       *capture = read_back(w, h);
@@ -142,6 +172,8 @@ class WindowHost final : public Host {
 
   WindowContext ctx_;
   int settle_frames_ = kFramesAfterEvent;
+  std::unique_ptr<render::Framebuffer> ui_fb_;
+  DamageTracker damage_;
 };
 
 class HeadlessHost final : public Host {
@@ -191,13 +223,9 @@ class HeadlessHost final : public Host {
   }
   void end_frame(cv::Mat* capture) override {
     ImGui::Render();
-    fb_->clear(0.1f, 0.1f, 0.11f, 1.f);
-    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
     fb_->bind();
+    render_damaged(damage_);
     if (capture) {
-      glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
-      fb_->bind();
       *capture = read_back(w_, h_);
     } else {
       glFinish();  // a frame's cost includes the (software) rasterisation
@@ -229,6 +257,7 @@ class HeadlessHost final : public Host {
   bool woken_ = false;
   std::unique_ptr<render::GlContext> ctx_;
   std::unique_ptr<render::Framebuffer> fb_;
+  DamageTracker damage_;
   std::chrono::steady_clock::time_point last_;
 };
 

@@ -11,6 +11,7 @@
 
 #include "core/pipeline/evaluate.hpp"
 #include "core/silhouette/medial_axis.hpp"
+#include "ui/damage.hpp"
 #include "ui/studio.hpp"
 
 namespace tt::ui {
@@ -81,6 +82,7 @@ void Studio::composite(ImageViewState& v, unsigned image_tex, unsigned mask_tex,
   glUseProgram(0);
   glActiveTexture(GL_TEXTURE0);
   v.composite_key = key;
+  mark_textures_changed();
 }
 
 void Studio::draw_image_view(ImageViewState& v, float w, float h) {

@@ -13,6 +13,7 @@
 #include "core/geometry/ply_io.hpp"
 #include "core/pipeline/evaluate.hpp"
 #include "core/body/joint_handles.hpp"
+#include "ui/damage.hpp"
 #include "ui/plot_widget.hpp"
 #include "ui/studio.hpp"
 
@@ -91,6 +92,7 @@ void Studio::render_viewport(int w, int h) {
                 posed_version_, frame_, static_cast<int>(shading_), static_cast<const void*>(display_mesh_.get()));
   if (viewport_key_ == key) return;
   viewport_key_ = key;
+  mark_textures_changed();
   viewport_fb_->clear(0.16f, 0.17f, 0.19f, 1.f);
   if (display_mesh_) {
     const bool tex = shading_ == Shading::kTextured && model_texture_ && model_ &&

@@ -1,0 +1,123 @@
+// Partial redraw (ui/damage.hpp): the rectangle a frame redraws, and frames built from partial
+// redraws identical to frames drawn whole.
+#include <cstdlib>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <imgui.h>
+#include <opencv2/core.hpp>
+
+#include "tests/test_support.hpp"
+#include "tests/ui/demo_fixture.hpp"
+#include "ui/damage.hpp"
+#include "ui/host.hpp"
+#include "ui/studio.hpp"
+
+namespace {
+
+using tt::ui::DamageRect;
+using tt::ui::DamageTracker;
+
+// Two fixed windows side by side: "left" (0..300) shows `left`, "right" (400..640) shows `right`.
+void two_windows(const std::string& left, const std::string& right) {
+  ImGui::SetNextWindowPos(ImVec2(0, 0));
+  ImGui::SetNextWindowSize(ImVec2(300, 200));
+  ImGui::Begin("left", nullptr, ImGuiWindowFlags_NoDecoration);
+  ImGui::TextUnformatted(left.c_str());
+  ImGui::End();
+  ImGui::SetNextWindowPos(ImVec2(400, 100));
+  ImGui::SetNextWindowSize(ImVec2(240, 150));
+  ImGui::Begin("right", nullptr, ImGuiWindowFlags_NoDecoration);
+  ImGui::TextUnformatted(right.c_str());
+  ImGui::End();
+}
+
+TEST(Damage, RedrawsOnlyTheWindowThatChanged) {
+  auto host = tt::ui::create_headless_host(640, 400);
+  DamageTracker damage;
+  const auto frame = [&](const std::string& l, const std::string& r) {
+    host->begin_frame();
+    two_windows(l, r);
+    ImGui::Render();
+    return damage.update(*ImGui::GetDrawData());
+  };
+  // ImGui lays windows out over the first frames; the first update is always the whole display.
+  DamageRect d = frame("a", "b");
+  EXPECT_EQ(d.x0, 0);
+  EXPECT_EQ(d.y0, 0);
+  EXPECT_EQ(d.x1, 640);
+  EXPECT_EQ(d.y1, 400);
+  for (int i = 0; i < 3; ++i) frame("a", "b");
+  EXPECT_TRUE(frame("a", "b").empty()) << "an unchanged frame redraws nothing";
+  d = frame("a", "b changed");
+  ASSERT_FALSE(d.empty());
+  // The right window's rectangle and a few pixels of antialiased border around it.
+  EXPECT_GE(d.x0, 396);
+  EXPECT_GE(d.y0, 96);
+  EXPECT_LE(d.x1, 640);
+  EXPECT_LE(d.y1, 254);
+  EXPECT_LT(damage.last_share(), 0.15);
+  EXPECT_TRUE(frame("a", "b changed").empty());
+  // A texture whose pixels changed under the same id: the whole display.
+  tt::ui::mark_textures_changed();
+  d = frame("a", "b changed");
+  EXPECT_EQ(d.x1 - d.x0, 640);
+  EXPECT_EQ(d.y1 - d.y0, 400);
+  damage.invalidate();
+  EXPECT_EQ(frame("a", "b changed").x1, 640);
+}
+
+// Clipping a command to the damage keeps exactly the pixels of its own scissor inside the damage,
+// with the backend's truncation of fractional clip rectangles (GL rows counted from the bottom).
+TEST(Damage, ClipKeepsTheBackendsPixelsInsideTheRectangle) {
+  auto host = tt::ui::create_headless_host(200, 100);
+  host->begin_frame();
+  ImGui::Render();
+  ImDrawList list(ImGui::GetDrawListSharedData());
+  list._ResetForNewFrame();
+  list.PushClipRect(ImVec2(10.5f, 20.25f), ImVec2(120.75f, 70.5f));
+  list.AddRectFilled(ImVec2(0, 0), ImVec2(200, 100), IM_COL32_WHITE);
+  ImDrawList* lists[1] = {&list};
+  ImDrawData d;
+  d.Valid = true;
+  d.CmdLists = lists;
+  d.CmdListsCount = 1;
+  d.DisplaySize = ImVec2(200, 100);
+  d.FramebufferScale = ImVec2(1, 1);
+  // The whole command's scissor: x from 10 for 110 px; GL rows from trunc(100 - 70.5) = 29 for
+  // trunc(50.25) = 50, i.e. image rows 21..70.
+  DamageTracker::clip(d, DamageRect{0, 0, 60, 40});
+  const ImVec4 c = list.CmdBuffer[0].ClipRect;
+  EXPECT_EQ(c.x, 10);
+  EXPECT_EQ(c.y, 21);
+  EXPECT_EQ(c.z, 60);
+  EXPECT_EQ(c.w, 40);
+  DamageTracker::clip(d, DamageRect{150, 0, 200, 100});
+  EXPECT_LE(list.CmdBuffer[0].ClipRect.z, list.CmdBuffer[0].ClipRect.x) << "outside the damage: skipped";
+}
+
+// The studio's frames after a sequence of partial redraws equal the same frames drawn whole.
+TEST(Damage, StudioFramesEqualFullRedraws) {
+  tt::test::TempDir dir;
+  setenv("XDG_CONFIG_HOME", (dir.path() / "config").c_str(), 1);
+  const tt::test::DemoPaths demo = tt::test::make_demo(dir.path());
+  const std::string script = "open " + demo.project.string() +
+                             "\nframe 2\nwait_frames 3\nselect_joint elbow_l\nshading weights\nwait_frames 3\n"
+                             "key right\nwait_frames 2\nselect_joint wrist_r\nshading shaded\nwait_frames 3\nframe 1\nwait_frames 3\n";
+  cv::Mat shot[2];
+  for (int full = 0; full < 2; ++full) {
+    setenv("TT_STUDIO_FULL_REDRAW", full ? "1" : "0", 1);
+    auto host = tt::ui::create_headless_host(1280, 800);
+    tt::ui::Studio studio(*host);
+    const tt::test::ScriptRun r = tt::test::run_script(studio, *host, script);
+    ASSERT_FALSE(r.failed) << r.error << "\n" << r.out;
+    studio.frame(&shot[full]);
+  }
+  unsetenv("TT_STUDIO_FULL_REDRAW");
+  ASSERT_EQ(shot[0].size(), shot[1].size());
+  cv::Mat diff;
+  cv::absdiff(shot[0], shot[1], diff);
+  EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0) << "pixels that differ from a whole redraw";
+}
+
+}  // namespace

@@ -1,0 +1,105 @@
+#include "ui/damage.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <functional>
+#include <string_view>
+
+#include <imgui.h>
+
+namespace tt::ui {
+
+namespace {
+
+std::atomic<uint64_t> g_texture_changes{0};
+
+DamageRect unite(const DamageRect& a, const DamageRect& b) {
+  if (a.empty()) return b;
+  if (b.empty()) return a;
+  return {std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1), std::max(a.y1, b.y1)};
+}
+
+DamageRect intersect(const DamageRect& a, const DamageRect& b) {
+  return {std::max(a.x0, b.x0), std::max(a.y0, b.y0), std::min(a.x1, b.x1), std::min(a.y1, b.y1)};
+}
+
+template <class T>
+uint64_t hash_bytes(const ImVector<T>& v, uint64_t seed) {
+  const std::string_view bytes(reinterpret_cast<const char*>(v.Data), sizeof(T) * static_cast<size_t>(v.Size));
+  return seed * 1099511628211ull ^ std::hash<std::string_view>{}(bytes);
+}
+
+// What a draw list paints: its vertices' bounds within its commands' clip rectangles, grown to
+// whole pixels and one more for rounding.
+DamageRect bounds_of(const ImDrawList& l) {
+  DamageRect clip, verts;
+  for (const ImDrawCmd& c : l.CmdBuffer)
+    if (c.ElemCount > 0) clip = unite(clip, {c.ClipRect.x, c.ClipRect.y, c.ClipRect.z, c.ClipRect.w});
+  if (l.VtxBuffer.Size == 0 || clip.empty()) return {};
+  verts = {l.VtxBuffer[0].pos.x, l.VtxBuffer[0].pos.y, l.VtxBuffer[0].pos.x, l.VtxBuffer[0].pos.y};
+  for (const ImDrawVert& v : l.VtxBuffer) {
+    verts.x0 = std::min(verts.x0, v.pos.x), verts.y0 = std::min(verts.y0, v.pos.y);
+    verts.x1 = std::max(verts.x1, v.pos.x), verts.y1 = std::max(verts.y1, v.pos.y);
+  }
+  const DamageRect b = intersect(clip, verts);
+  if (b.empty()) return {};
+  return {std::floor(b.x0) - 1, std::floor(b.y0) - 1, std::ceil(b.x1) + 1, std::ceil(b.y1) + 1};
+}
+
+}  // namespace
+
+void mark_textures_changed() { g_texture_changes.fetch_add(1, std::memory_order_relaxed); }
+uint64_t texture_changes() { return g_texture_changes.load(std::memory_order_relaxed); }
+
+DamageRect DamageTracker::update(const ImDrawData& d) {
+  const DamageRect all{0, 0, d.DisplaySize.x, d.DisplaySize.y};
+  std::vector<ListSig> now;
+  now.reserve(static_cast<size_t>(d.CmdListsCount));
+  bool callback = false;
+  for (int i = 0; i < d.CmdListsCount; ++i) {
+    const ImDrawList& l = *d.CmdLists[i];
+    uint64_t h = hash_bytes(l.VtxBuffer, 1469598103934665603ull);
+    h = hash_bytes(l.IdxBuffer, h);
+    for (const ImDrawCmd& c : l.CmdBuffer) {
+      callback = callback || c.UserCallback != nullptr;
+      const ImDrawCmd k[1] = {c};
+      h = h * 1099511628211ull ^ std::hash<std::string_view>{}(std::string_view(reinterpret_cast<const char*>(k), sizeof k));
+    }
+    now.push_back({h, bounds_of(l)});
+  }
+  // Partial redraw assumes ImGui's coordinates are the framebuffer's pixels.
+  const bool unit = d.DisplayPos.x == 0 && d.DisplayPos.y == 0 && d.FramebufferScale.x == 1 && d.FramebufferScale.y == 1;
+  const bool full = !unit || callback || lists_.size() != now.size() || d.DisplaySize.x != w_ || d.DisplaySize.y != h_ ||
+                    texture_changes() != textures_;
+  DamageRect r;
+  if (full) {
+    r = all;
+  } else {
+    for (size_t i = 0; i < now.size(); ++i)
+      if (now[i].hash != lists_[i].hash) r = unite(r, unite(now[i].bounds, lists_[i].bounds));
+    r = intersect(r, all);
+  }
+  lists_ = std::move(now);
+  w_ = d.DisplaySize.x, h_ = d.DisplaySize.y;
+  textures_ = texture_changes();
+  const double area = static_cast<double>(all.x1) * all.y1;
+  last_share_ = r.empty() || area <= 0 ? 0.0 : (static_cast<double>(r.x1) - r.x0) * (r.y1 - r.y0) / area;
+  return r.empty() ? DamageRect{} : r;
+}
+
+void DamageTracker::clip(ImDrawData& d, const DamageRect& r) {
+  for (int i = 0; i < d.CmdListsCount; ++i)
+    for (ImDrawCmd& c : d.CmdLists[i]->CmdBuffer) {
+      // The backend's scissor (GL rows from the bottom) truncates the left edge, the bottom
+      // edge and the size: intersect that pixel rectangle, so that the clipped command covers
+      // exactly the pixels of r that the whole one would.
+      const float H = d.DisplaySize.y, x0 = std::trunc(c.ClipRect.x), bottom = std::trunc(H - c.ClipRect.w);
+      const DamageRect px{x0, H - bottom - std::trunc(c.ClipRect.w - c.ClipRect.y), x0 + std::trunc(c.ClipRect.z - c.ClipRect.x),
+                          H - bottom};
+      const DamageRect k = intersect(px, r);
+      c.ClipRect = k.empty() ? ImVec4(0, 0, 0, 0) : ImVec4(k.x0, k.y0, k.x1, k.y1);
+    }
+}
+
+}  // namespace tt::ui
