@@ -96,27 +96,29 @@ TEST(Damage, ClipKeepsTheBackendsPixelsInsideTheRectangle) {
   EXPECT_LE(list.CmdBuffer[0].ClipRect.z, list.CmdBuffer[0].ClipRect.x) << "outside the damage: skipped";
 }
 
-// The studio's frames after a sequence of partial redraws equal the same frames drawn whole.
+// The studio's frame after a sequence of partial redraws (interaction, and a job whose progress
+// redraws the Jobs panel alone) equals the same frame drawn whole.
 TEST(Damage, StudioFramesEqualFullRedraws) {
   tt::test::TempDir dir;
   setenv("XDG_CONFIG_HOME", (dir.path() / "config").c_str(), 1);
   const tt::test::DemoPaths demo = tt::test::make_demo(dir.path());
   const std::string script = "open " + demo.project.string() +
                              "\nframe 2\nwait_frames 3\nselect_joint elbow_l\nshading weights\nwait_frames 3\n"
-                             "key right\nwait_frames 2\nselect_joint wrist_r\nshading shaded\nwait_frames 3\nframe 1\nwait_frames 3\n";
-  cv::Mat shot[2];
-  for (int full = 0; full < 2; ++full) {
-    setenv("TT_STUDIO_FULL_REDRAW", full ? "1" : "0", 1);
-    auto host = tt::ui::create_headless_host(1280, 800);
-    tt::ui::Studio studio(*host);
-    const tt::test::ScriptRun r = tt::test::run_script(studio, *host, script);
-    ASSERT_FALSE(r.failed) << r.error << "\n" << r.out;
-    studio.frame(&shot[full]);
-  }
+                             "key right\nwait_frames 2\nselect_joint wrist_r\nshading shaded\nframe 1\nwait_frames 3\n"
+                             "start_job check\nwait_job 60000\nwait_frames 2\n";
   unsetenv("TT_STUDIO_FULL_REDRAW");
-  ASSERT_EQ(shot[0].size(), shot[1].size());
+  auto host = tt::ui::create_headless_host(1280, 800);
+  tt::ui::Studio studio(*host);
+  const tt::test::ScriptRun r = tt::test::run_script(studio, *host, script);
+  ASSERT_FALSE(r.failed) << r.error << "\n" << r.out;
+  cv::Mat partial, whole;
+  studio.frame(&partial);
+  setenv("TT_STUDIO_FULL_REDRAW", "1", 1);
+  studio.frame(&whole);
+  unsetenv("TT_STUDIO_FULL_REDRAW");
+  ASSERT_EQ(partial.size(), whole.size());
   cv::Mat diff;
-  cv::absdiff(shot[0], shot[1], diff);
+  cv::absdiff(partial, whole, diff);
   EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0) << "pixels that differ from a whole redraw";
 }
 
