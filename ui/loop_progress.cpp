@@ -51,19 +51,6 @@ double reported_seconds(const std::string& stage, const nlohmann::json& timing) 
   return it == key.end() ? -1 : number_or(timing, it->second.c_str(), -1);
 }
 
-// "track", 2 -> "track_2".
-std::string numbered(const char* kind, int k) {
-  std::string s(kind);
-  s += '_';
-  s += std::to_string(k);
-  return s;
-}
-
-// "iteration K..." -> K, else 0.
-int iteration_of(const std::string& message) {
-  return message.rfind("iteration ", 0) == 0 ? std::atoi(message.c_str() + 10) : 0;
-}
-
 }  // namespace
 
 std::vector<StageWeight> stage_weights(const std::vector<std::string>& stages, const nlohmann::json& report) {
@@ -91,43 +78,19 @@ LoopProgress::LoopProgress(std::vector<StageWeight> stages) : stages_(std::move(
 std::string LoopProgress::stage() const { return cursor_ >= 0 ? stages_[static_cast<size_t>(cursor_)].stage : ""; }
 
 int LoopProgress::stage_of(const ProgressInfo& p) const {
-  const auto find = [&](const std::string& name) {
-    for (int i = std::max(0, cursor_); i < static_cast<int>(stages_.size()); ++i)
-      if (stages_[static_cast<size_t>(i)].stage == name) return i;
-    return -1;
-  };
-  const auto first = [&](std::initializer_list<std::string> names) {
-    for (const auto& n : names)
-      if (int i = find(n); i >= 0) return i;
-    return cursor_;
-  };
-  const std::string& ph = p.phase;
-  const std::string cur = stage();
-  const int k = iteration_of(p.message);
-  if (ph == "segment" || ph == "silhouettes") return first({"silhouettes"});
-  if (ph == "hull") {
-    // Plain SFS carves one hull, the initial hull several; later hulls belong to refinements.
-    if (cur.empty() || cur == "silhouettes") return first({"sfs", "initial_hull"});
-    return cur == "sfs" && hull_ended_ ? first({"initial_hull"}) : cursor_;
-  }
-  if (ph == "fit" || ph == "skin" || ph == "texture") return first({ph});
-  if (ph == "eval") return first({"evaluate"});
-  if (ph == "track") return k > 0 ? first({numbered("track", k)}) : first({"final"});
-  if (ph == "refine") {
-    if (k > 0) return first({numbered("refine", k)});
-    // The final step's fit cycles say "silhouette fit C/N"; the fits' own rounds stay where they are.
-    const bool cycle = p.message.rfind("silhouette fit ", 0) == 0 && p.message.size() > 15 &&
-                       std::isdigit(static_cast<unsigned char>(p.message[15]));
-    return cycle ? first({"final"}) : cursor_;
-  }
+  // The pipeline names the stage of each report; a report from outside it (a studio step's own
+  // work, such as the automatic guess) names it by its phase.
+  const std::string& name = p.stage.empty() ? p.phase : p.stage;
+  for (int i = std::max(0, cursor_); i < static_cast<int>(stages_.size()); ++i)
+    if (stages_[static_cast<size_t>(i)].stage == name) return i;
   return cursor_;
 }
 
 double LoopProgress::own_fraction(const ProgressInfo& p) const {
-  // Only these report a fraction of their own stage; the others report shares of a larger whole.
+  // These stages report a fraction of their own work; the others report shares of the whole run.
   const std::string cur = stage();
-  const bool own = ((p.phase == "segment" || p.phase == "silhouettes") && cur == "silhouettes") ||
-                   (p.phase == "hull" && cur == "sfs") || (p.phase == cur && (cur == "fit" || cur == "skin"));
+  const bool own = (p.stage.empty() ? p.phase : p.stage) == cur &&
+                   (cur == "silhouettes" || cur == "sfs" || cur == "fit" || cur == "skin");
   return own ? std::clamp(p.fraction, 0.0, 1.0) : -1;
 }
 
@@ -139,14 +102,12 @@ void LoopProgress::enter(int index, double elapsed_s) {
   cursor_ = index;
   entered_s_ = elapsed_s;
   local_ = 0;
-  hull_ended_ = false;
 }
 
 double LoopProgress::update(const ProgressInfo& p, double elapsed_s) {
   if (p.phase == "done") return best_ = 1.0;
   if (const int i = stage_of(p); i > cursor_) enter(i, elapsed_s);
   if (cursor_ < 0 || total_ <= 0) return best_;
-  if (p.phase == "hull" && p.fraction >= 1) hull_ended_ = true;
   // How fast the finished stages went against their typical times scales the time-based advance.
   const double speed = finished_expected_s_ > 0 ? std::clamp(finished_actual_s_ / finished_expected_s_, 0.2, 20.0) : 1.0;
   const StageWeight& s = stages_[static_cast<size_t>(cursor_)];

@@ -1,11 +1,11 @@
 #pragma once
 // The whole run's fraction for a studio job that runs pipeline stages (issue 24, item 6). The
-// pipeline reports each stage's own progress under the stage's phase name ("hull" 0..1 for every
-// hull it carves, "track" over one iteration, ...), so the raw fraction restarts at every stage.
-// This maps the reports onto one bar: each stage to run has a share of it (its typical seconds),
-// the reports say which stage runs (the cursor only moves forward) and, where the stage's own
-// fraction is known, how far it is; a stage without its own fraction advances with its typical
-// time (scaled by how fast the finished stages went), up to 90% of its share.
+// pipeline's reports carry fractions of their own phase ("hull" 0..1 for every hull it carves,
+// "track" over one iteration, ...), which restart at every stage. This maps them onto one bar:
+// each stage to run has a share of it (its typical seconds), each report names its stage
+// (ProgressInfo::stage; the cursor only moves forward) and, where that stage's own fraction is
+// known, how far it is; a stage without its own fraction advances with its typical time (scaled
+// by how fast the finished stages went), up to 90% of its share.
 #include <string>
 #include <vector>
 
@@ -45,7 +45,6 @@ class LoopProgress {
   int cursor_ = -1;
   double entered_s_ = 0, local_ = 0, done_ = 0, best_ = 0;
   double finished_expected_s_ = 0, finished_actual_s_ = 0;
-  bool hull_ended_ = false;  // plain SFS's hull reported its end (the next hull is the initial hull)
 };
 
 }  // namespace tt::ui

@@ -47,7 +47,17 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   const auto t0 = std::chrono::steady_clock::now();
   check_reconstruct_options(project, options);
   remove_stale_temporaries(project.root);  // what a killed run was writing
-  RunState r(project, options, ctx, on_snapshot);
+  // Every report of a stage names it (ProgressInfo::stage), so that a caller can map the stages'
+  // own fractions onto the whole run without reading their phases and messages.
+  std::string running;
+  JobContext staged = ctx;
+  if (ctx.on_progress)
+    staged.on_progress = [&ctx, &running](const ProgressInfo& p) {
+      ProgressInfo q = p;
+      if (q.stage.empty()) q.stage = running;
+      ctx.on_progress(q);
+    };
+  RunState r(project, options, staged, on_snapshot);
   r.report["capture"] = project.capture.string();
   r.report["settings"] = settings_to_json(r.S);
   std::vector<std::pair<std::string, std::function<void()>>> plan = {
@@ -62,6 +72,7 @@ json reconstruct(const Project& project, const ReconstructOptions& options, cons
   plan.push_back({"evaluate", [&] { stage_evaluate(r); }});
   for (const auto& [name, run] : plan) {
     ctx.check_stop();
+    running = name;
     run();
     if (name == options.until && name != "evaluate") {
       ctx.report(1.0, "done", "");

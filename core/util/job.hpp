@@ -15,6 +15,9 @@ struct ProgressInfo {
   double fraction = 0.0;   // 0..1 of the whole stage
   std::string phase;       // e.g. "track", "refine"
   std::string message;     // short, e.g. "frame 12/30 sweep 2 E=0.0123"
+  // The pipeline stage that reports (core/pipeline/method_stages.hpp: "track_2", "final", ...),
+  // set by reconstruct() on every report of its stages; "" outside the pipeline.
+  std::string stage = {};
 };
 
 /// What a stage gets to report progress and to learn that it should stop.

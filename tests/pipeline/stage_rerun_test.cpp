@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -16,6 +17,7 @@
 #include "core/synth/synth.hpp"
 #include "core/util/error.hpp"
 #include "core/util/file_io.hpp"
+#include "core/util/job.hpp"
 #include "tests/test_support.hpp"
 
 namespace pl = tt::pipeline;
@@ -113,6 +115,37 @@ TEST_F(StageRuns, ARerunReusesEveryStage) {
   const json again = run("same", base());
   EXPECT_TRUE(ran(again).empty()) << again["ran_steps"].dump();
   EXPECT_EQ(again["heldout_jaccard"]["refined"], first["heldout_jaccard"]["refined"]);
+}
+
+// Every report of a run names the stage it comes from, in the run's order (what the studio's
+// whole-job bar follows, ui/loop_progress.hpp).
+TEST_F(StageRuns, EveryReportNamesItsStage) {
+  const pl::ProjectSettings s = base();
+  const pl::Project p = pl::create_project(dir_->path() / "reports", capture(), s);
+  pl::ReconstructOptions o;
+  o.settings = s;
+  o.texture = false;
+  std::mutex m;
+  std::vector<std::string> order;
+  int unnamed = 0;
+  tt::JobContext ctx;
+  ctx.on_progress = [&](const tt::ProgressInfo& r) {
+    std::lock_guard<std::mutex> g(m);
+    if (r.phase == "done") return;
+    if (r.stage.empty()) ++unnamed;
+    else if (order.empty() || order.back() != r.stage) order.push_back(r.stage);
+  };
+  pl::reconstruct(p, o, ctx);
+  EXPECT_EQ(unnamed, 0);
+  const std::vector<std::string> names = pl::stage_names(s);
+  size_t at = 0;
+  for (const auto& st : order) {
+    const auto it = std::find(names.begin() + static_cast<long>(at), names.end(), st);
+    ASSERT_NE(it, names.end()) << st << " out of order or unknown";
+    at = static_cast<size_t>(it - names.begin());
+  }
+  for (const char* st : {"sfs", "initial_hull", "track_1", "refine_1", "final", "evaluate"})
+    EXPECT_NE(std::find(order.begin(), order.end(), st), order.end()) << st << " did not report";
 }
 
 TEST_F(StageRuns, AChangedSettingRerunsExactlyTheStagesThatReadIt) {
