@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/board_args.hpp"
 #include "app/command.hpp"
 #include "core/calib/calibrate.hpp"
 #include "core/calib/rig.hpp"
@@ -16,31 +17,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-struct BoardArgs {
-  std::string size = "9x6", dictionary = "4x4_50";
-  double square = 0.025, marker = 0;
-  bool charuco = false;
-
-  tt::calib::BoardSpec spec() const {
-    tt::calib::BoardSpec b;
-    b.kind = charuco ? tt::calib::BoardSpec::Kind::kCharuco : tt::calib::BoardSpec::Kind::kChessboard;
-    b.size = tt::calib::parse_board_size(size);
-    if (!(square > 0)) tt::input_error("--square must be positive (metres)");
-    b.square_m = square;
-    b.marker_m = marker;
-    b.dictionary = dictionary;
-    return b;
-  }
-};
-
-void add_board_options(CLI::App& app, BoardArgs& b) {
-  app.add_option("--board", b.size, "Chessboard inner corners, or ChArUco squares, COLSxROWS")->capture_default_str();
-  app.add_option("--square", b.square, "Square side in metres")->capture_default_str();
-  app.add_flag("--charuco", b.charuco, "The board is a ChArUco board (--board counts its squares)");
-  app.add_option("--marker", b.marker, "ChArUco marker side in metres (default 0.75 of the square)");
-  app.add_option("--dictionary", b.dictionary, "ChArUco ArUco dictionary")->capture_default_str();
-}
+using tt::app::BoardArgs;
+using tt::app::add_board_options;
 
 json matrix_json(const cv::Mat& m) {
   json rows = json::array();

@@ -7,9 +7,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/board_args.hpp"
 #include "app/command.hpp"
 #include "core/calib/import_views.hpp"
 #include "core/calib/opencv_views.hpp"
+#include "core/calib/table_angles.hpp"
 #include "core/capture/stream_import.hpp"
 #include "core/util/error.hpp"
 
@@ -19,7 +21,9 @@ struct ImportArgs {
   std::string pmatrices, middlebury, opencv, images, out, rig;
   std::vector<std::string> videos, photos, offsets;
   tt::capture::FrameSelection selection;
-  double step_deg = 0;
+  double step_deg = 0, every_deg = 0;
+  std::string angle_camera;
+  tt::app::BoardArgs board;
   bool json = false, quiet = false;
 };
 
@@ -59,17 +63,46 @@ std::vector<tt::capture::StreamSource> sources_of(const ImportArgs& a) {
   return s;
 }
 
+/// --every-deg: the frames where the board in the angle camera's stream shows the table turned by
+/// each step, as the first camera's stream indices, and their measured angles.
+void select_by_angle(const ImportArgs& a, tt::capture::StreamImportOptions& opt, const tt::JobContext& job) {
+  if (a.step_deg != 0) tt::input_error("import: --every-deg measures the table's angles; --step-deg would replace them");
+  if (a.selection.every > 0 || a.selection.every_s > 0) tt::input_error("import: --every-deg, --every and --every-s exclude each other");
+  const tt::capture::Capture rig = tt::capture::read_rig(a.rig);
+  const std::string name = a.angle_camera.empty() ? rig.cameras.at(0).name : a.angle_camera;
+  const tt::capture::StreamSource* src = nullptr;
+  for (const auto& s : opt.sources) src = s.camera == name ? &s : src;
+  if (!src) tt::input_error("import: --angle-camera " + name + ": no stream for that camera");
+  const tt::capture::Camera* cam = nullptr;
+  for (const auto& c : rig.cameras) cam = c.name == name ? &c : cam;
+  if (!cam) tt::input_error("import: --angle-camera " + name + ": the rig has no such camera");
+  tt::calib::TableAngleOptions to;
+  to.every_deg = a.every_deg;
+  to.first = a.selection.first + src->offset;
+  to.count = a.selection.count;
+  tt::capture::ImageStream stream(src->path);
+  const auto sel = tt::calib::select_by_table_angle(stream, src->path.string(), *cam, a.board.spec(), to, job);
+  opt.selection.frames.clear();
+  for (int k : sel.frames) opt.selection.frames.push_back(k - src->offset);  // the first camera's index
+  opt.angles_deg = sel.angles_deg;
+  tt::app::end_progress();
+  if (!a.quiet)
+    std::fprintf(stderr, "table angles from %s: %zu frames of %d read (%d without the board), last at %.2f deg\n", name.c_str(),
+                 sel.frames.size(), sel.searched, sel.without_board, sel.angles_deg.back());
+}
+
 int run_streams(const ImportArgs& a) {
   tt::capture::StreamImportOptions opt;
   opt.sources = sources_of(a);
   opt.selection = a.selection;
   opt.step_deg = a.step_deg;
   const auto job = tt::app::cli_job(a.quiet);
+  if (a.every_deg != 0) select_by_angle(a, opt, job);
   const auto rep = tt::capture::import_streams(a.rig, opt, a.out, job);
   tt::app::end_progress();
   if (a.json) {
     std::cout << nlohmann::json{{"out", a.out}, {"frames", rep.frames}, {"stream_frames", rep.stream_frames},
-                                {"first_index", rep.first_index}, {"notes", rep.notes}}
+                                {"first_index", rep.first_index}, {"table_angles_deg", opt.angles_deg}, {"notes", rep.notes}}
                      .dump(2)
               << "\n";
     return 0;
@@ -129,6 +162,12 @@ void add_stream_options(CLI::App& sub, ImportArgs& a) {
                  "Streams: frames to keep (default: the rig's poses, spread evenly over the stream unless --every or --every-s)")
       ->check(CLI::PositiveNumber);
   sub.add_option("--step-deg", a.step_deg, "Streams: the table turns this much per kept frame (instead of the rig's poses)");
+  sub.add_option("--every-deg", a.every_deg,
+                 "Streams: keep a frame each time the table has turned this much more, as a board on the table shows it in "
+                 "the angle camera's stream (--board, --square...); the measured angles replace the rig's poses")
+      ->check(CLI::Range(0.1, 180.0));
+  sub.add_option("--angle-camera", a.angle_camera, "Streams: the camera whose stream shows the board (default: the rig's first)");
+  tt::app::add_board_options(sub, a.board);
 }
 
 tt::app::Registrar reg(

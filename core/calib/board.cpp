@@ -47,8 +47,11 @@ cv::Mat grey_of(const cv::Mat& image) {
 
 std::optional<BoardView> detect_chessboard(const cv::Mat& grey, const BoardSpec& spec, std::string* why) {
   std::vector<cv::Point2f> corners;
-  const int flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK;
-  if (!cv::findChessboardCorners(grey, spec.size, corners, flags)) {
+  // A plain threshold finds a well-lit board in a few milliseconds; adaptive thresholds (with
+  // the fast check that rejects an image without a board) cost up to 50 times as much on a
+  // large image and are the fallback. Stream selection by table angle reads every frame.
+  const int robust = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK;
+  if (!cv::findChessboardCorners(grey, spec.size, corners, 0) && !cv::findChessboardCorners(grey, spec.size, corners, robust)) {
     if (why) *why = "no " + std::to_string(spec.size.width) + "x" + std::to_string(spec.size.height) + " chessboard found";
     return std::nullopt;
   }

@@ -158,7 +158,12 @@ std::vector<int> select_frames(const FrameSelection& sel, int stream_frames, dou
     input_error(stream + ": the first frame " + std::to_string(sel.first) + " is outside the stream's " + std::to_string(stream_frames));
   const int avail = stream_frames - sel.first;
   std::vector<int> keep;
-  if (sel.every > 0) {
+  if (!sel.frames.empty()) {
+    for (int k : sel.frames)
+      if (k < 0 || k >= stream_frames)
+        input_error(stream + ": frame " + std::to_string(k) + " is outside the stream's " + std::to_string(stream_frames));
+    keep = sel.frames;
+  } else if (sel.every > 0) {
     for (int k = sel.first; k < stream_frames; k += sel.every) keep.push_back(k);
   } else if (sel.every_s > 0) {
     if (!(fps > 0)) input_error(stream + ": --every-s needs a video with a frame rate");
@@ -182,9 +187,11 @@ std::vector<int> select_frames(const FrameSelection& sel, int stream_frames, dou
   return keep;
 }
 
+Capture read_rig(const fs::path& rig) { return read_capture(rig_folder(rig)); }
+
 StreamImportReport import_streams(const fs::path& rig_path, const StreamImportOptions& opt, const fs::path& out,
                                   const JobContext& ctx) {
-  return import_streams(read_capture(rig_folder(rig_path)), opt, out, ctx);
+  return import_streams(read_rig(rig_path), opt, out, ctx);
 }
 
 StreamImportReport import_streams(const Capture& rig, const StreamImportOptions& opt, const fs::path& out,
@@ -194,14 +201,19 @@ StreamImportReport import_streams(const Capture& rig, const StreamImportOptions&
   const auto src = source_of_cameras(rig, opt.sources);
   std::vector<std::unique_ptr<ImageStream>> streams;
   for (const auto& s : opt.sources) streams.push_back(std::make_unique<ImageStream>(s.path));
-  const int wanted = opt.step_deg != 0 ? 0 : static_cast<int>(rig.frames.size());
+  const bool measured = !opt.angles_deg.empty();
+  if (measured && opt.angles_deg.size() != opt.selection.frames.size())
+    input_error("import: " + std::to_string(opt.angles_deg.size()) + " table angles for " +
+                std::to_string(opt.selection.frames.size()) + " frames");
+  const int wanted = opt.step_deg != 0 || measured ? 0 : static_cast<int>(rig.frames.size());
   const ImageStream& ref = *streams[src[0]];
   const auto keep = select_frames(opt.selection, ref.frame_count(), ref.fps(), wanted, opt.sources[src[0]].path.string());
   check_lengths(rig, src, opt, streams, keep);
   Capture cap = rig;
-  if (opt.step_deg != 0) {
+  if (opt.step_deg != 0 || measured) {
     cap.frames.clear();
-    for (size_t t = 0; t < keep.size(); ++t) cap.frames.push_back({static_cast<int>(t), turned(opt.step_deg * static_cast<double>(t))});
+    for (size_t t = 0; t < keep.size(); ++t)
+      cap.frames.push_back({static_cast<int>(t), turned(measured ? opt.angles_deg[t] : opt.step_deg * static_cast<double>(t))});
   }
   for (size_t t = 0; t < cap.frames.size(); ++t) cap.frames[t].index = static_cast<int>(t);
   fs::path staging = out;

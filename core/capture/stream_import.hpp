@@ -20,20 +20,22 @@ struct StreamSource {
 };
 
 /// Which stream frames become capture frames: evenly spaced over the first camera's stream
-/// (by count, the default), every `every`-th frame, or one every `every_s` seconds of video;
-/// counted from `first`. The same stream indices (shifted by each source's offset) are taken
-/// from every camera.
+/// (by count, the default), every `every`-th frame, one every `every_s` seconds of video, or the
+/// frames given (by the table's angle, core/calib/table_angles.hpp); counted from `first`. The
+/// same stream indices (shifted by each source's offset) are taken from every camera.
 struct FrameSelection {
   int first = 0;
   int every = 0;        // > 0: by step in stream frames
   double every_s = 0;   // > 0: by time (videos only)
   int count = 0;        // frames to keep (0: the rig's frame count, else as many as there are)
+  std::vector<int> frames;  // given: exactly these stream frames of the first source
 };
 
 struct StreamImportOptions {
   std::vector<StreamSource> sources;
   FrameSelection selection;
   double step_deg = 0;  // != 0: frame t is the table turned t * step_deg about z (the rig's frames ignored)
+  std::vector<double> angles_deg;  // given: frame t is the table turned angles_deg[t] about z (measured)
 };
 
 struct StreamImportReport {
@@ -69,6 +71,9 @@ class ImageStream {
 /// The stream indices (of the first source) that the selection keeps; InputError naming
 /// `stream` when it keeps fewer than `wanted` (> 0) or none.
 std::vector<int> select_frames(const FrameSelection& sel, int stream_frames, double fps, int wanted, const std::string& stream);
+
+/// The rig's cameras and poses: capture.json in the folder `rig`, or `rig` itself.
+Capture read_rig(const fs::path& rig);
 
 /// Reads the rig, takes the selected frames from every stream and writes a capture folder at
 /// `out` (into a sibling `.partial` folder first, renamed at the end: nothing is left at `out`

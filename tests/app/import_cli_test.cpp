@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <random>
+
+#include <Eigen/Geometry>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -11,6 +14,7 @@
 
 #include "core/capture/capture.hpp"
 #include "core/util/file_io.hpp"
+#include "tests/board_views.hpp"
 #include "tests/rig_files.hpp"
 #include "tests/test_support.hpp"
 
@@ -80,6 +84,55 @@ TEST(ImportCli, PhotoFoldersImportWithAConstantStep) {
   ASSERT_EQ(s.status, 0) << s.out;
   const auto back = tt::capture::read_capture(tmp / "stepped");
   EXPECT_NEAR(back.frames[3].table_to_world(0, 0), std::cos(36.0 * M_PI / 180.0), 1e-12);
+}
+
+// A board lying on the table, filmed by camera L while the table turns unevenly: --every-deg keeps
+// a frame per 12 degrees of turn and the measured angles become the capture's table poses.
+TEST(ImportCli, FramesKeptByTheTableAngleThatABoardShows) {
+  tt::test::TempDir tmp;
+  const cv::Matx33d K(900, 0, 401, 0, 900, 298, 0, 0, 1);
+  const cv::Size size(800, 600);
+  const Eigen::Matrix4d cam_from_table = tt::test::looking_at_table(0.8, 55);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> step(1.0, 2.5);
+  std::vector<double> truth = {0.0};
+  for (int k = 1; k < 60; ++k) truth.push_back(truth.back() + step(rng));
+  tt::test::write_table_photos(truth, K, cam_from_table, size, tmp / "L");
+  fs::copy(tmp / "L", tmp / "R");  // camera R's stream: any images of its size
+  tt::capture::Capture rig;
+  rig.root = tmp / "rig";
+  for (const char* name : {"L", "R"}) {
+    tt::capture::Camera c;
+    c.name = name;
+    c.width = size.width;
+    c.height = size.height;
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) c.K(r, k) = K(r, k);
+    c.world_to_camera = name[0] == 'L' ? cam_from_table : tt::test::looking_at_table(1.2, 30);
+    rig.cameras.push_back(c);
+  }
+  rig.frames.push_back({0, Eigen::Matrix4d::Identity()});
+  fs::create_directories(rig.root);
+  tt::capture::write_capture_json(rig);
+  const auto r = run_cli("import --rig " + rig.root.string() + " --photos L=" + (tmp / "L").string() + " --photos R=" +
+                         (tmp / "R").string() + " --every-deg 12 --frames 8 --json --quiet --out " + (tmp / "out").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  const auto angles = j.at("table_angles_deg").get<std::vector<double>>();
+  ASSERT_EQ(angles.size(), 8u);
+  const auto back = tt::capture::read_capture(tmp / "out");
+  ASSERT_EQ(back.frames.size(), 8u);
+  for (size_t t = 0; t < angles.size(); ++t) {
+    EXPECT_NEAR(angles[t], 12.0 * static_cast<double>(t), 1.35) << t;  // half the largest step, and noise
+    const Eigen::AngleAxisd turn(Eigen::Matrix3d(back.frames[t].table_to_world.topLeftCorner<3, 3>()));
+    EXPECT_NEAR(turn.angle() * 180 / M_PI, std::abs(angles[t]), 1e-6) << t;
+  }
+  // An angle camera without a stream: one line naming it, exit 2, nothing written.
+  const auto bad = run_cli("import --rig " + rig.root.string() + " --photos L=" + (tmp / "R").string() + " --photos R=" +
+                           (tmp / "L").string() + " --every-deg 12 --angle-camera Q --quiet --out " + (tmp / "bad").string());
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.out.find("--angle-camera Q: no stream for that camera"), std::string::npos) << bad.out;
+  EXPECT_FALSE(fs::exists(tmp / "bad"));
 }
 
 TEST(ImportCli, BadStreamsAndSetsExitTwoNamingTheFileAndWriteNothing) {

@@ -14,10 +14,15 @@
 #include "core/calib/turntable.hpp"
 #include "core/capture/intrinsics_file.hpp"
 #include "core/util/error.hpp"
+#include "tests/board_views.hpp"
 #include "tests/test_support.hpp"
 
 using namespace tt;
 using namespace tt::calib;
+using tt::test::flat_to_board_homography;
+using tt::test::looking_at_table;
+using tt::test::view_at;
+using tt::test::view_of;
 
 namespace {
 
@@ -32,53 +37,6 @@ std::vector<fs::path> sample_images(const std::string& side) {
 }
 
 double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
-
-/// The board image seen by camera K from `rvec`, `tvec` (board frame to camera), by warping a
-/// flat drawing of it: the drawing's own homography from board metres to its pixels is found
-/// by detecting the board in it, so no drawing convention is assumed.
-cv::Mat view_of(const cv::Mat& flat, const cv::Mat& board_to_flat, const cv::Matx33d& K, const cv::Vec3d& rvec,
-                const cv::Vec3d& tvec, cv::Size size) {
-  cv::Matx33d R;
-  cv::Rodrigues(rvec, R);
-  const cv::Matx33d P(R(0, 0), R(0, 1), tvec[0], R(1, 0), R(1, 1), tvec[1], R(2, 0), R(2, 1), tvec[2]);
-  const cv::Mat H = cv::Mat(K * P) * board_to_flat.inv();
-  cv::Mat out;
-  cv::warpPerspective(flat, out, H, size, cv::INTER_AREA, cv::BORDER_CONSTANT, cv::Scalar(255));
-  cv::GaussianBlur(out, out, cv::Size(3, 3), 0.7);
-  return out;
-}
-
-/// A camera at `dist` from the table centre, `elev_deg` above the table, looking at the centre:
-/// camera_from_table (OpenCV axes: x right, y down, z forward).
-Eigen::Matrix4d looking_at_table(double dist, double elev_deg) {
-  const double e = elev_deg * M_PI / 180.0;
-  const Eigen::Vector3d C(0, -dist * std::cos(e), dist * std::sin(e));
-  const Eigen::Vector3d z = (-C).normalized(), x = z.cross(Eigen::Vector3d::UnitZ()).normalized(), y = z.cross(x);
-  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-  T.block<1, 3>(0, 0) = x.transpose();
-  T.block<1, 3>(1, 0) = y.transpose();
-  T.block<1, 3>(2, 0) = z.transpose();
-  T.block<3, 1>(0, 3) = -T.topLeftCorner<3, 3>() * C;
-  return T;
-}
-
-/// The view of a board at pose T (board to camera) through K.
-cv::Mat view_at(const cv::Mat& flat, const cv::Mat& board_to_flat, const cv::Matx33d& K, const Eigen::Matrix4d& T,
-                cv::Size size) {
-  cv::Mat R(3, 3, CV_64F), rvec;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) R.at<double>(r, c) = T(r, c);
-  cv::Rodrigues(R, rvec);
-  return view_of(flat, board_to_flat, K, cv::Vec3d(rvec), cv::Vec3d(T(0, 3), T(1, 3), T(2, 3)), size);
-}
-
-cv::Mat flat_to_board_homography(const cv::Mat& flat, const BoardSpec& board) {
-  const auto seen = detect_board(flat, board);
-  if (!seen) return {};
-  std::vector<cv::Point2f> xy;
-  for (const auto& p : seen->object) xy.emplace_back(p.x, p.y);
-  return cv::findHomography(xy, seen->image);
-}
 
 }  // namespace
 
@@ -188,33 +146,20 @@ TEST(CalibrateIntrinsics, BadInputIsNamed) {
 
 TEST(CalibrateTurntable, ABoardOnTheTableGivesItsAxisAndAngles) {
   const BoardSpec board;  // 9x6 chessboard, 25 mm
-  const cv::Mat flat = draw_board(board, 60);
-  const cv::Mat board_to_flat = flat_to_board_homography(flat, board);
-  ASSERT_FALSE(board_to_flat.empty());
   const cv::Matx33d K(900, 0, 401, 0, 900, 298, 0, 0, 1);
   const cv::Size size(800, 600);
   const Eigen::Matrix4d cam_from_table = looking_at_table(0.8, 55);
-  Eigen::Matrix4d table_from_board = Eigen::Matrix4d::Identity();
-  table_from_board.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  table_from_board.topRightCorner<3, 1>() = Eigen::Vector3d(-0.09, -0.07, 0.0);
   std::mt19937 rng(7);
   std::normal_distribution<double> jitter(0.0, 0.4);
   test::TempDir tmp;
-  std::vector<fs::path> files;
   std::vector<double> truth;
-  for (int t = 0; t < 7; ++t) {
-    truth.push_back(t == 0 ? 0.0 : 10.0 * t + jitter(rng));  // an uneven table
-    Eigen::Matrix4d turn = Eigen::Matrix4d::Identity();
-    turn.topLeftCorner<3, 3>() = Eigen::AngleAxisd(truth.back() * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    cv::Mat img = view_at(flat, board_to_flat, K, cam_from_table * turn * table_from_board, size);
-    cv::Mat noise(img.size(), CV_16S);
-    cv::randn(noise, 0, 2.0);  // sensor grain, 2 grey levels
-    cv::Mat f;
-    img.convertTo(f, CV_16S);
-    f += noise;
-    f.convertTo(img, CV_8U);
-    files.push_back(tmp / ("frame" + std::to_string(t) + ".png"));
-    cv::imwrite(files.back().string(), img);
+  for (int t = 0; t < 7; ++t) truth.push_back(t == 0 ? 0.0 : 10.0 * t + jitter(rng));  // an uneven table
+  test::write_table_photos(truth, K, cam_from_table, size, tmp / "table");
+  std::vector<fs::path> files;
+  for (size_t t = 0; t < truth.size(); ++t) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%04zu.png", t);
+    files.push_back(tmp / "table" / name);
   }
   Intrinsics cam;
   cam.size = size;
