@@ -45,18 +45,39 @@ cv::Mat grey_of(const cv::Mat& image) {
   return g;
 }
 
+// The detectors list the corners from either end of the board (the two differ, and either may
+// turn between views). A board of odd x even inner corners has a dark and a light corner square:
+// the corners are put in the order that starts at the corner whose square is dark, so that every
+// view of the board gives it the same pose. (Boards of even x even or odd x odd corners look the
+// same turned half round; their order stays as detected.)
+void canonical_order(const cv::Mat& grey, cv::Size size, std::vector<cv::Point2f>& c) {
+  const int w = size.width;
+  if ((size.width + size.height) % 2 == 0 || size.width < 3 || static_cast<int>(c.size()) != size.area()) return;
+  const cv::Point2f e1 = c[1] - c[0], e2 = c[static_cast<size_t>(w)] - c[0];
+  const auto mean_at = [&](cv::Point2f p) {
+    cv::Mat patch;
+    cv::getRectSubPix(grey, cv::Size(3, 3), p, patch, CV_32F);
+    return cv::mean(patch)[0];
+  };
+  // The square diagonally inside corner 0 has the corner square's colour; the next one along the
+  // row has the other.
+  const double same = mean_at(c[0] + 0.5f * (e1 + e2)), other = mean_at(c[0] + 1.5f * e1 + 0.5f * e2);
+  if (same > other) std::reverse(c.begin(), c.end());
+}
+
 std::optional<BoardView> detect_chessboard(const cv::Mat& grey, const BoardSpec& spec, std::string* why) {
   std::vector<cv::Point2f> corners;
-  // A plain threshold finds a well-lit board in a few milliseconds; adaptive thresholds (with
-  // the fast check that rejects an image without a board) cost up to 50 times as much on a
-  // large image and are the fallback. Stream selection by table angle reads every frame.
-  const int robust = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK;
-  if (!cv::findChessboardCorners(grey, spec.size, corners, 0) && !cv::findChessboardCorners(grey, spec.size, corners, robust)) {
+  // A plain threshold finds a well-lit board in a few milliseconds; where it fails (oblique
+  // views) the sector-based detector takes about 0.1 s. Adaptive thresholds took 0.25 s on a
+  // found board and up to 36 s on an oblique view they did not find; stream selection by table
+  // angle reads every frame.
+  if (!cv::findChessboardCorners(grey, spec.size, corners, 0) && !cv::findChessboardCornersSB(grey, spec.size, corners, 0)) {
     if (why) *why = "no " + std::to_string(spec.size.width) + "x" + std::to_string(spec.size.height) + " chessboard found";
     return std::nullopt;
   }
   cv::cornerSubPix(grey, corners, cv::Size(11, 11), cv::Size(-1, -1),
                    cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01));
+  canonical_order(grey, spec.size, corners);
   BoardView v;
   v.image_size = grey.size();
   v.image = std::move(corners);

@@ -1,7 +1,9 @@
 #include "core/calib/table_angles.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <optional>
 
 #include <Eigen/Geometry>
@@ -13,32 +15,22 @@ namespace tt::calib {
 
 namespace {
 
-struct Sighting {
-  int frame = 0;
-  double angle_deg = 0;  // the turn from the reference frame, unwrapped
-  double rms_px = 0;
-};
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// The board's rotation (board to camera) and its reprojection RMS, or nullopt without a board.
-std::optional<std::pair<Eigen::Matrix3d, double>> board_rotation(const cv::Mat& image, const capture::Camera& cam,
-                                                                 const BoardSpec& board) {
+// The board's rotation (board to camera), or nullopt without a board.
+std::optional<Eigen::Matrix3d> board_rotation(const cv::Mat& image, const capture::Camera& cam, const BoardSpec& board) {
   const auto v = detect_board(image, board);
   if (!v) return std::nullopt;
-  cv::Mat K(3, 3, CV_64F), dist(1, static_cast<int>(cam.distortion.size()), CV_64F), rvec, tvec;
+  cv::Mat K(3, 3, CV_64F), dist, rvec, tvec, R;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) K.at<double>(r, c) = cam.K(r, c);
-  for (size_t i = 0; i < cam.distortion.size(); ++i) dist.at<double>(0, static_cast<int>(i)) = cam.distortion[i];
-  cv::solvePnP(v->object, v->image, K, cam.distortion.empty() ? cv::Mat() : dist, rvec, tvec);
-  std::vector<cv::Point2f> back;
-  cv::projectPoints(v->object, rvec, tvec, K, cam.distortion.empty() ? cv::Mat() : dist, back);
-  double ss = 0;
-  for (size_t i = 0; i < back.size(); ++i) ss += std::pow(cv::norm(back[i] - v->image[i]), 2);
-  cv::Mat R;
+  if (!cam.distortion.empty()) dist = cv::Mat(cam.distortion, true).reshape(1, 1);
+  cv::solvePnP(v->object, v->image, K, dist, rvec, tvec);
   cv::Rodrigues(rvec, R);
   Eigen::Matrix3d out;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) out(r, c) = R.at<double>(r, c);
-  return std::make_pair(out, std::sqrt(ss / static_cast<double>(std::max<size_t>(back.size(), 1))));
+  return out;
 }
 
 std::string fmt_deg(double d) {
@@ -47,70 +39,119 @@ std::string fmt_deg(double d) {
   return b;
 }
 
+// a - b wrapped into [-180, 180).
+double wrapped(double a, double b) { return std::remainder(a - b, 360.0); }
+
 }  // namespace
 
-double signed_angle_about(const Eigen::Matrix3d& R, const Eigen::Vector3d& axis) {
-  const Eigen::AngleAxisd aa(R);
-  const double deg = aa.angle() * 180.0 / M_PI;
-  return aa.axis().dot(axis) < 0 ? -deg : deg;
+std::vector<double> table_angle_curve(capture::ImageStream& stream, const capture::Camera& camera, const BoardSpec& board,
+                                      int first, const JobContext& ctx) {
+  const Eigen::Matrix3d world_from_camera = camera.world_to_camera.topLeftCorner<3, 3>().transpose();
+  std::vector<double> curve;
+  int axis = -1;  // the board axis whose heading gives the angle, chosen at the first sighting
+  double last = kNaN;
+  const int n = stream.frame_count();
+  for (int k = std::max(first, 0); k < n; ++k) {
+    ctx.check_stop();
+    const auto R = board_rotation(stream.frame(k), camera, board);
+    if (!R) {
+      curve.push_back(kNaN);
+      continue;
+    }
+    const Eigen::Matrix3d W = world_from_camera * *R;  // the board's axes in the world
+    // x unless the board stands with x within 45 degrees of upright (then y): every camera makes
+    // the same choice for the same board, a tie between two flat axes never arises.
+    if (axis < 0) axis = std::abs(W(2, 0)) < std::sqrt(0.5) ? 0 : 1;
+    double a = std::atan2(W(1, axis), W(0, axis)) * 180.0 / M_PI;
+    if (!std::isnan(last)) a = last + wrapped(a, last);
+    curve.push_back(last = a);
+    if ((k - first) % 10 == 0)
+      ctx.report(static_cast<double>(k - first + 1) / (n - first), "import",
+                 "frame " + std::to_string(k) + ": table at " + fmt_deg(a) + " deg");
+  }
+  return curve;
 }
 
-TableAngleSelection select_by_table_angle(capture::ImageStream& stream, const std::string& stream_name,
-                                          const capture::Camera& camera, const BoardSpec& board,
-                                          const TableAngleOptions& opt, const JobContext& ctx) {
-  if (!(opt.every_deg > 0) || opt.every_deg > 180) input_error(stream_name + ": --every-deg must be in (0, 180]");
+TableAngleSelection select_by_table_angle(const std::vector<double>& curve, const std::string& stream,
+                                          const TableAngleOptions& opt) {
+  if (!(opt.every_deg > 0) || opt.every_deg > 180) input_error(stream + ": --every-deg must be in (0, 180]");
   const int wanted = opt.count > 0 ? opt.count : static_cast<int>(std::ceil(360.0 / opt.every_deg - 1e-9));
-  // The table's axis in the camera frame: the world is the table frame at frame 0, z its axis.
-  const Eigen::Vector3d axis = camera.world_to_camera.topLeftCorner<3, 3>() * Eigen::Vector3d::UnitZ();
   TableAngleSelection out;
-  std::optional<Eigen::Matrix3d> ref;
-  std::optional<Sighting> prev;
-  int dir = 0, next = 1;  // the turn's sense once it shows; the next step to reach
-  const auto keep = [&](const Sighting& s) {
-    out.frames.push_back(s.frame);
-    out.angles_deg.push_back(s.angle_deg);
-    out.pnp_rms_px.push_back(s.rms_px);
+  int ref = -1, prev = -1, dir = 0, next = 1;  // ref, prev: curve indices; dir: the turn's sense
+  const auto turn = [&](int i) { return curve[static_cast<size_t>(i)] - curve[static_cast<size_t>(ref)]; };
+  const auto keep = [&](int i) {
+    out.frames.push_back(opt.first + i);
+    out.angles_deg.push_back(turn(i));
   };
-  for (int k = opt.first; k < stream.frame_count() && static_cast<int>(out.frames.size()) < wanted; ++k) {
-    ctx.check_stop();
-    ++out.searched;
-    const auto seen = board_rotation(stream.frame(k), camera, board);
-    if (!seen) {
+  for (int i = 0; i < static_cast<int>(curve.size()) && static_cast<int>(out.frames.size()) < wanted; ++i) {
+    if (std::isnan(curve[static_cast<size_t>(i)])) {
       ++out.without_board;
       continue;
     }
-    Sighting cur{k, 0.0, seen->second};
-    if (!ref) {
-      ref = seen->first;
-      keep(cur);
-      prev = cur;
+    if (ref < 0) {
+      ref = prev = i;
+      keep(i);
       continue;
     }
-    const double a = signed_angle_about(seen->first * ref->transpose(), axis);
-    cur.angle_deg = a + 360.0 * std::round((prev->angle_deg - a) / 360.0);  // unwrapped next to the last
-    ctx.report(static_cast<double>(out.frames.size()) / wanted, "import",
-               "frame " + std::to_string(k) + ": table at " + fmt_deg(cur.angle_deg) + " deg");
-    if (std::abs(cur.angle_deg - prev->angle_deg) > opt.every_deg)
-      input_error(stream_name + ": the table turns " + fmt_deg(std::abs(cur.angle_deg - prev->angle_deg)) +
-                  " deg between frames " + std::to_string(prev->frame) + " and " + std::to_string(k) +
-                  ", more than --every-deg " + fmt_deg(opt.every_deg) + " (or the board's pose flipped there)");
-    if (dir == 0 && std::abs(cur.angle_deg) >= 0.5 * opt.every_deg) dir = cur.angle_deg > 0 ? 1 : -1;
-    if (dir != 0 && dir * cur.angle_deg >= next * opt.every_deg) {
+    const double a = turn(i), step = std::abs(a - turn(prev));
+    if (step > opt.every_deg)
+      input_error(stream + ": the table turns " + fmt_deg(step) + " deg between frames " + std::to_string(opt.first + prev) +
+                  " and " + std::to_string(opt.first + i) + ", more than --every-deg " + fmt_deg(opt.every_deg) +
+                  " (or the board's pose flipped there)");
+    if (dir == 0 && std::abs(a) >= 0.5 * opt.every_deg) dir = a > 0 ? 1 : -1;
+    if (dir != 0 && dir * a >= next * opt.every_deg) {
       // The sighting nearer to the step: this one, or the last one before it.
       const double target = next * opt.every_deg;
-      const bool prev_nearer = prev->frame != out.frames.back() && target - dir * prev->angle_deg < dir * cur.angle_deg - target;
-      keep(prev_nearer ? *prev : cur);
+      const bool prev_nearer = opt.first + prev != out.frames.back() && target - dir * turn(prev) < dir * a - target;
+      keep(prev_nearer ? prev : i);
       ++next;
     }
-    prev = cur;
+    prev = i;
   }
-  if (!ref) input_error(stream_name + ": no frame from " + std::to_string(opt.first) + " on shows the board");
+  if (ref < 0) input_error(stream + ": no frame from " + std::to_string(opt.first) + " on shows the board");
   if (static_cast<int>(out.frames.size()) < wanted)
-    input_error(stream_name + ": the table turns " + fmt_deg(std::abs(prev->angle_deg)) + " deg from frame " +
-                std::to_string(out.frames.front()) + " to " + std::to_string(prev->frame) + ", " +
+    input_error(stream + ": the table turns " + fmt_deg(std::abs(turn(prev))) + " deg from frame " +
+                std::to_string(out.frames.front()) + " to " + std::to_string(opt.first + prev) + ", " +
                 std::to_string(out.frames.size()) + " of " + std::to_string(wanted) + " steps of " + fmt_deg(opt.every_deg) +
                 " deg");
   return out;
+}
+
+StreamSync sync_by_table_angle(const std::vector<double>& first, const std::vector<double>& other, int max_shift,
+                               const std::string& stream) {
+  const auto seen = [](const std::vector<double>& c) {
+    return static_cast<int>(std::count_if(c.begin(), c.end(), [](double v) { return !std::isnan(v); }));
+  };
+  const int need = std::max(5, std::min(seen(first), seen(other)) / 4);
+  // Median |angle difference| over the frames both show at each offset.
+  std::vector<std::pair<double, int>> by_offset;  // (residual, offset)
+  std::vector<int> compared;
+  for (int off = -max_shift; off <= max_shift; ++off) {
+    std::vector<double> d;
+    for (int k = std::max(0, -off); k < static_cast<int>(first.size()) && k + off < static_cast<int>(other.size()); ++k) {
+      const double a = first[static_cast<size_t>(k)], b = other[static_cast<size_t>(k + off)];
+      if (!std::isnan(a) && !std::isnan(b)) d.push_back(std::abs(wrapped(b, a)));
+    }
+    if (static_cast<int>(d.size()) < need) continue;
+    std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
+    by_offset.push_back({d[d.size() / 2], off});
+    compared.push_back(static_cast<int>(d.size()));
+  }
+  if (by_offset.empty())
+    input_error(stream + ": too few frames show the board in both this stream and the first camera's to synchronise them (" +
+                std::to_string(seen(other)) + " and " + std::to_string(seen(first)) + ")");
+  const size_t best = static_cast<size_t>(std::min_element(by_offset.begin(), by_offset.end()) - by_offset.begin());
+  const auto [r1, off1] = by_offset[best];
+  double r2 = std::numeric_limits<double>::infinity();  // the best match two or more frames away
+  for (const auto& [r, off] : by_offset)
+    if (std::abs(off - off1) >= 2) r2 = std::min(r2, r);
+  if (r1 > 1.0)
+    input_error(stream + ": no offset matches the first camera's table angles (best " + fmt_deg(r1) + " deg off, at offset " +
+                std::to_string(off1) + ")");
+  if (r2 < std::max(3 * r1, r1 + 0.3))
+    input_error(stream + ": the table angles match at more than one offset (" + std::to_string(off1) + ": " + fmt_deg(r1) +
+                " deg; another: " + fmt_deg(r2) + " deg): does the table turn while both cameras see the board?");
+  return {off1, r1, compared[best]};
 }
 
 }  // namespace tt::calib

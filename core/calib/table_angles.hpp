@@ -1,14 +1,14 @@
 #pragma once
-// Frames of a turntable stream kept by the table's angle (issue "Real rigs", item 5): a board
-// lying on (or fixed to) the table, seen by one calibrated camera of the rig, gives the table's
-// turn at every stream frame (the rotation of the board's PnP pose from the first frame that
-// shows it, about the rig's table axis). A frame is kept each time the turn reaches the next
-// multiple of a step, so a table that turns unevenly, or stops, still gives evenly spaced views
-// with their measured angles.
+// The turntable's angle along an image stream (issue "Real rigs", item 5), from a board lying on
+// (or fixed to) the table and seen by a calibrated camera of the rig: at every frame the board's
+// PnP pose, brought into the rig's world (the table frame at frame 0) by the camera's
+// world_to_camera, gives the table's angle about z. Every camera that sees the board measures the
+// same angle at the same moment, which gives
+// - frames kept by angle: one each time the table has turned a further step, so a table that
+//   turns unevenly, or stops, still gives evenly spaced views with their measured angles;
+// - synchronisation: the frame offset at which a second camera's angles match the first's.
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "core/calib/board.hpp"
 #include "core/capture/camera.hpp"
@@ -17,33 +17,43 @@
 
 namespace tt::calib {
 
+/// The table's angle (degrees, counter-clockwise about the table's z seen from above) at every
+/// frame of `stream` from `first` on: element i is frame first + i, NaN where the board is not
+/// found; unwrapped along the stream (no jump of 360). The angle is that of the board's own x
+/// axis (or y, for a board standing with x upright) projected on the table plane.
+std::vector<double> table_angle_curve(capture::ImageStream& stream, const capture::Camera& camera, const BoardSpec& board,
+                                      int first = 0, const JobContext& ctx = {});
+
 struct TableAngleOptions {
   double every_deg = 10;  // keep a frame each time the table has turned this much more
-  int first = 0;          // the first stream frame searched
+  int first = 0;          // the stream frame of curve[0]
   int count = 0;          // frames to keep (0: one whole turn, 360 / every_deg)
 };
 
 struct TableAngleSelection {
   std::vector<int> frames;          // the stream frames kept, in order
-  std::vector<double> angles_deg;   // the table's turn at each, from the first (signed, counter-
-                                    // clockwise about the table's z seen from above)
-  std::vector<double> pnp_rms_px;   // the board's pose fit at each
-  int searched = 0;                 // stream frames read
-  int without_board = 0;            // of those, where the board was not found
+  std::vector<double> angles_deg;   // the table's turn at each from the first (signed)
+  int without_board = 0;            // frames of the curve without the board
 };
 
-/// Reads `stream` from opt.first on and keeps, for every multiple n * every_deg of the turn, the
-/// frame whose angle is nearest to it (the first frame that shows the board is n = 0). `camera`
-/// is the rig's camera that filmed the stream: its K and distortion, and its world_to_camera
-/// (the world is the table frame at frame 0) for the table's axis. InputError naming the stream
-/// when no frame shows the board, when the table turns more than every_deg between two frames
-/// that show it, or when fewer than `count` steps are reached.
-TableAngleSelection select_by_table_angle(capture::ImageStream& stream, const std::string& stream_name,
-                                          const capture::Camera& camera, const BoardSpec& board,
-                                          const TableAngleOptions& opt, const JobContext& ctx = {});
+/// For every multiple n * every_deg of the turn from the first frame that shows the board (n =
+/// 0), the frame whose angle is nearest to it. InputError naming `stream` when no frame shows
+/// the board, when the table turns more than every_deg between two frames that show it, or when
+/// fewer than `count` steps are reached.
+TableAngleSelection select_by_table_angle(const std::vector<double>& curve, const std::string& stream,
+                                          const TableAngleOptions& opt);
 
-/// The signed angle (degrees) of the rotation R about `axis`, in (-180, 180]: positive when R
-/// turns counter-clockwise looking down the axis at its tip.
-double signed_angle_about(const Eigen::Matrix3d& R, const Eigen::Vector3d& axis);
+struct StreamSync {
+  int offset = 0;             // the other stream's frame k + offset was filmed with the first's frame k
+  double residual_deg = 0;    // median angle difference at that offset
+  int frames_compared = 0;
+};
+
+/// The offset (within +-max_shift frames) at which `other`'s angles best match `first`'s (both
+/// table_angle_curve()s from stream frame 0). InputError naming `stream` when too few frames of
+/// both show the board, or when the match is not unique (a table that does not turn while both
+/// cameras see it).
+StreamSync sync_by_table_angle(const std::vector<double>& first, const std::vector<double>& other, int max_shift,
+                               const std::string& stream);
 
 }  // namespace tt::calib

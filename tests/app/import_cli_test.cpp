@@ -86,50 +86,79 @@ TEST(ImportCli, PhotoFoldersImportWithAConstantStep) {
   EXPECT_NEAR(back.frames[3].table_to_world(0, 0), std::cos(36.0 * M_PI / 180.0), 1e-12);
 }
 
-// A board lying on the table, filmed by camera L while the table turns unevenly: --every-deg keeps
-// a frame per 12 degrees of turn and the measured angles become the capture's table poses.
-TEST(ImportCli, FramesKeptByTheTableAngleThatABoardShows) {
-  tt::test::TempDir tmp;
+namespace {
+
+/// A rig of cameras L and R (800x600) around a table with a board on it, and each camera's photos
+/// of the table turning unevenly by 1-2.5 degrees a frame; R started filming `r_early` frames
+/// before L. Returns the table's angle at each of L's frames.
+std::vector<double> board_rig(const fs::path& dir, int frames, int r_early) {
   const cv::Matx33d K(900, 0, 401, 0, 900, 298, 0, 0, 1);
   const cv::Size size(800, 600);
-  const Eigen::Matrix4d cam_from_table = tt::test::looking_at_table(0.8, 55);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> step(1.0, 2.5);
   std::vector<double> truth = {0.0};
-  for (int k = 1; k < 60; ++k) truth.push_back(truth.back() + step(rng));
-  tt::test::write_table_photos(truth, K, cam_from_table, size, tmp / "L");
-  fs::copy(tmp / "L", tmp / "R");  // camera R's stream: any images of its size
+  for (int k = 1; k < frames + r_early; ++k) truth.push_back(truth.back() + step(rng));
   tt::capture::Capture rig;
-  rig.root = tmp / "rig";
-  for (const char* name : {"L", "R"}) {
-    tt::capture::Camera c;
-    c.name = name;
-    c.width = size.width;
-    c.height = size.height;
+  rig.root = dir / "rig";
+  const Eigen::Matrix4d from_table[2] = {tt::test::looking_at_table(0.8, 55), tt::test::looking_at_table(0.9, 35)};
+  for (int c = 0; c < 2; ++c) {
+    tt::capture::Camera cam;
+    cam.name.push_back(c == 0 ? 'L' : 'R');
+    cam.width = size.width;
+    cam.height = size.height;
     for (int r = 0; r < 3; ++r)
-      for (int k = 0; k < 3; ++k) c.K(r, k) = K(r, k);
-    c.world_to_camera = name[0] == 'L' ? cam_from_table : tt::test::looking_at_table(1.2, 30);
-    rig.cameras.push_back(c);
+      for (int k = 0; k < 3; ++k) cam.K(r, k) = K(r, k);
+    cam.world_to_camera = from_table[c];
+    rig.cameras.push_back(cam);
+    // L's frame k is the table at truth[r_early + k]; R's frame k at truth[k].
+    const auto first = truth.begin() + (c == 0 ? r_early : 0);
+    tt::test::write_table_photos(std::vector<double>(first, first + frames), K, from_table[c], size, dir / cam.name);
   }
   rig.frames.push_back({0, Eigen::Matrix4d::Identity()});
   fs::create_directories(rig.root);
   tt::capture::write_capture_json(rig);
-  const auto r = run_cli("import --rig " + rig.root.string() + " --photos L=" + (tmp / "L").string() + " --photos R=" +
-                         (tmp / "R").string() + " --every-deg 12 --frames 8 --json --quiet --out " + (tmp / "out").string());
+  return std::vector<double>(truth.begin() + r_early, truth.end());
+}
+
+}  // namespace
+
+// A board lying on the table while the table turns unevenly: --every-deg keeps a frame per 12
+// degrees of turn that L's stream shows (the measured angles become the table poses), and
+// --sync-by-table finds that R's stream started 2 frames early.
+TEST(ImportCli, FramesKeptByTheTableAngleAndStreamsSynchronisedByIt) {
+  tt::test::TempDir tmp;
+  board_rig(tmp.path(), 50, 2);
+  const std::string streams = " --rig " + (tmp / "rig").string() + " --photos L=" + (tmp / "L").string() + " --photos R=" +
+                              (tmp / "R").string();
+  const auto r = run_cli("import" + streams + " --every-deg 12 --frames 6 --sync-by-table --json --quiet --out " +
+                         (tmp / "out").string());
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
   const auto angles = j.at("table_angles_deg").get<std::vector<double>>();
-  ASSERT_EQ(angles.size(), 8u);
+  ASSERT_EQ(angles.size(), 6u);
+  EXPECT_NE(j.at("notes").dump().find("R: offset 2 from the table angles"), std::string::npos) << j.dump(2);
   const auto back = tt::capture::read_capture(tmp / "out");
-  ASSERT_EQ(back.frames.size(), 8u);
+  ASSERT_EQ(back.frames.size(), 6u);
   for (size_t t = 0; t < angles.size(); ++t) {
     EXPECT_NEAR(angles[t], 12.0 * static_cast<double>(t), 1.35) << t;  // half the largest step, and noise
     const Eigen::AngleAxisd turn(Eigen::Matrix3d(back.frames[t].table_to_world.topLeftCorner<3, 3>()));
     EXPECT_NEAR(turn.angle() * 180 / M_PI, std::abs(angles[t]), 1e-6) << t;
   }
+  // R's image of the last kept frame is its photo two frames on from L's.
+  const cv::Mat l_img = back.load_image(0, 5), r_img = back.load_image(1, 5);
+  bool found = false;
+  for (const auto& e : fs::directory_iterator(tmp / "L")) {
+    const cv::Mat photo = cv::imread(e.path().string(), cv::IMREAD_COLOR);
+    if (cv::norm(photo, l_img, cv::NORM_INF) > 0) continue;
+    const int lk = std::stoi(e.path().stem().string());
+    char name[32];
+    std::snprintf(name, sizeof name, "%04d.png", lk + 2);
+    EXPECT_EQ(cv::norm(cv::imread((tmp / "R" / name).string(), cv::IMREAD_COLOR), r_img, cv::NORM_INF), 0) << lk;
+    found = true;
+  }
+  EXPECT_TRUE(found);
   // An angle camera without a stream: one line naming it, exit 2, nothing written.
-  const auto bad = run_cli("import --rig " + rig.root.string() + " --photos L=" + (tmp / "R").string() + " --photos R=" +
-                           (tmp / "L").string() + " --every-deg 12 --angle-camera Q --quiet --out " + (tmp / "bad").string());
+  const auto bad = run_cli("import" + streams + " --every-deg 12 --angle-camera Q --quiet --out " + (tmp / "bad").string());
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.out.find("--angle-camera Q: no stream for that camera"), std::string::npos) << bad.out;
   EXPECT_FALSE(fs::exists(tmp / "bad"));

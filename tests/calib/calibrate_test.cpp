@@ -190,3 +190,34 @@ TEST(CalibrateTurntable, ABoardOnTheTableGivesItsAxisAndAngles) {
     EXPECT_NE(std::string(e.what()).find("blank.png: no 9x6 chessboard found"), std::string::npos) << e.what();
   }
 }
+
+// The two chessboard detectors list the corners from opposite ends; a 9x6 board (a dark and a
+// light corner square) is listed from its dark corner in every view, whichever detector found it
+// (the oblique views here are found by the sector-based one only), so that each view gives the
+// board the same pose.
+TEST(BoardDetect, CornersStartAtTheDarkCornerInEveryView) {
+  const BoardSpec board;
+  const cv::Matx33d K(900, 0, 401, 0, 900, 298, 0, 0, 1);
+  test::TempDir tmp;
+  const std::vector<double> turns = {0.0, 3.0, 6.0, 100.0, 190.0};
+  test::write_table_photos(turns, K, looking_at_table(0.9, 35), cv::Size(800, 600), tmp / "views");
+  int views = 0, plain_found = 0;
+  for (size_t i = 0; i < turns.size(); ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%04zu.png", i);
+    const cv::Mat view = cv::imread((tmp / "views" / name).string(), cv::IMREAD_GRAYSCALE);
+    std::vector<cv::Point2f> plain;
+    plain_found += cv::findChessboardCorners(view, board.size, plain, 0);
+    const auto v = detect_board(view, board);
+    if (!v) continue;
+    ++views;
+    const cv::Point2f c0 = v->image[0], e1 = v->image[1] - c0, e2 = v->image[9] - c0;
+    cv::Mat corner, beside;
+    cv::getRectSubPix(view, cv::Size(3, 3), c0 - 0.5f * (e1 + e2), corner, CV_32F);
+    cv::getRectSubPix(view, cv::Size(3, 3), c0 + 0.5f * (e1 - e2), beside, CV_32F);
+    EXPECT_LT(cv::mean(corner)[0] + 60, cv::mean(beside)[0]) << "turn " << turns[i];
+  }
+  std::printf("%d of %zu views found, %d of them by a plain threshold\n", views, turns.size(), plain_found);
+  EXPECT_EQ(views, static_cast<int>(turns.size()));
+  EXPECT_LT(plain_found, views) << "no view needed the sector-based detector";
+}

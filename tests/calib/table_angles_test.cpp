@@ -1,6 +1,7 @@
-// Frames kept by the table's angle (core/calib/table_angles.hpp): photos of a board on a table
+// The table's angle along a stream (core/calib/table_angles.hpp): photos of a board on a table
 // that turns unevenly, pauses, and loses the board for a frame give one frame per step, the
-// nearest to it, with its measured angle; a table that turns too fast between frames is named.
+// nearest to it, with its measured angle; a table that turns too fast between frames is named;
+// two cameras filming the same turn are synchronised by the angles they both see.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -53,13 +54,15 @@ TEST(TableAngles, KeepsTheFrameNearestToEachStepWithItsMeasuredAngle) {
     drawn[20] = std::numeric_limits<double>::quiet_NaN();
     test::write_table_photos(drawn, kK, cam_from_table, kSize, tmp / "L");
     capture::ImageStream stream(tmp / "L");
+    const std::vector<double> curve = calib::table_angle_curve(stream, camera_from(cam_from_table), calib::BoardSpec{});
+    ASSERT_EQ(curve.size(), truth.size());
+    EXPECT_TRUE(std::isnan(curve[20]));
     calib::TableAngleOptions opt;
     opt.every_deg = 10;
     opt.count = 9;
-    const auto sel = calib::select_by_table_angle(stream, "L", camera_from(cam_from_table), calib::BoardSpec{}, opt);
+    const auto sel = calib::select_by_table_angle(curve, "L", opt);
     ASSERT_EQ(sel.frames.size(), 9u);
-    EXPECT_GE(sel.without_board, 1);
-    std::printf("sense %+d: %d frames read, %d without the board, last kept at %.2f deg\n", sense, sel.searched, sel.without_board, sel.angles_deg.back());
+    std::printf("sense %+d: last kept at %.2f deg, %d frames without the board\n", sense, sel.angles_deg.back(), sel.without_board);
     EXPECT_EQ(sel.frames[0], 0);
     for (size_t n = 0; n < sel.frames.size(); ++n) {
       const int k = sel.frames[n];
@@ -76,36 +79,64 @@ TEST(TableAngles, KeepsTheFrameNearestToEachStepWithItsMeasuredAngle) {
 }
 
 TEST(TableAngles, ATableTurningMoreThanAStepBetweenFramesIsNamed) {
-  test::TempDir tmp;
-  const Eigen::Matrix4d cam_from_table = test::looking_at_table(0.8, 55);
-  test::write_table_photos({0, 4, 8, 23, 27}, kK, cam_from_table, kSize, tmp / "L");
-  capture::ImageStream stream(tmp / "L");
+  // Curves as table_angle_curve gives them (degrees per frame; NaN: no board).
   calib::TableAngleOptions opt;
   opt.every_deg = 10;
   opt.count = 3;
+  opt.first = 100;
   try {
-    calib::select_by_table_angle(stream, "left.mp4", camera_from(cam_from_table), calib::BoardSpec{}, opt);
+    calib::select_by_table_angle({0, 4, 8, 23, 27}, "left.mp4", opt);
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("left.mp4: the table turns 15.0 deg between frames 2 and 3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("left.mp4: the table turns 15.0 deg between frames 102 and 103"), std::string::npos)
+        << e.what();
   }
-  // Too short a turn for the steps asked.
   opt.every_deg = 5;
   opt.count = 8;
-  test::write_table_photos({0, 4, 8, 12, 16}, kK, cam_from_table, kSize, tmp / "short");
-  capture::ImageStream short_stream(tmp / "short");
+  opt.first = 0;
   try {
-    calib::select_by_table_angle(short_stream, "s", camera_from(cam_from_table), calib::BoardSpec{}, opt);
+    calib::select_by_table_angle({0, 4, 8, 12, 16}, "s", opt);
     FAIL() << "no error";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("s: the table turns 16.0 deg from frame 0 to 4, 4 of 8 steps of 5.0 deg"),
               std::string::npos) << e.what();
   }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(calib::select_by_table_angle({nan, nan}, "s", opt), InputError);
 }
 
-TEST(TableAngles, SignedAngleAboutAnAxis) {
-  const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
-  EXPECT_NEAR(calib::signed_angle_about(Eigen::AngleAxisd(0.5, z).toRotationMatrix(), z), 0.5 * 180 / M_PI, 1e-9);
-  EXPECT_NEAR(calib::signed_angle_about(Eigen::AngleAxisd(-0.5, z).toRotationMatrix(), z), -0.5 * 180 / M_PI, 1e-9);
-  EXPECT_NEAR(calib::signed_angle_about(Eigen::AngleAxisd(0.5, z).toRotationMatrix(), -z), -0.5 * 180 / M_PI, 1e-9);
+TEST(TableAngles, TwoCamerasFilmingOneTurnAreSynchronisedByTheAnglesTheySee) {
+  test::TempDir tmp;
+  // The table turns unevenly; camera R (another pose, its own lens) started filming 3 frames
+  // before L, so R's frame k + 3 is L's frame k; each misses the board in a frame.
+  const std::vector<double> truth = uneven_turn(24, +1, 9);
+  const Eigen::Matrix4d l_from_table = test::looking_at_table(0.8, 55);
+  Eigen::Matrix4d r_from_table = test::looking_at_table(0.9, 40);
+  Eigen::Matrix4d spin = Eigen::Matrix4d::Identity();  // R looks from 20 degrees further round
+  spin.topLeftCorner<3, 3>() = Eigen::AngleAxisd(-20 * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  r_from_table = r_from_table * spin;
+  std::vector<double> l = truth, r = {truth[0] - 4.5, truth[0] - 3, truth[0] - 1.5};
+  r.insert(r.end(), truth.begin(), truth.end() - 3);
+  l[7] = std::numeric_limits<double>::quiet_NaN();
+  r[15] = std::numeric_limits<double>::quiet_NaN();
+  test::write_table_photos(l, kK, l_from_table, kSize, tmp / "L");
+  test::write_table_photos(r, kK, r_from_table, kSize, tmp / "R");
+  capture::ImageStream ls(tmp / "L"), rs(tmp / "R");
+  const auto lc = calib::table_angle_curve(ls, camera_from(l_from_table), calib::BoardSpec{});
+  const auto rc = calib::table_angle_curve(rs, camera_from(r_from_table), calib::BoardSpec{});
+  // Both measure the table's angle in the rig's world: the same at the same moment.
+  EXPECT_NEAR(rc[3 + 10] - lc[10], 0.0, 0.1);
+  const auto sync = calib::sync_by_table_angle(lc, rc, 10, "right.mp4");
+  std::printf("offset %d, median %.3f deg apart over %d frames\n", sync.offset, sync.residual_deg, sync.frames_compared);
+  EXPECT_EQ(sync.offset, 3);
+  EXPECT_LT(sync.residual_deg, 0.1);
+  // A table that stands still while both film it cannot tell the offset.
+  const std::vector<double> still(20, 12.0);
+  try {
+    calib::sync_by_table_angle(still, still, 5, "right.mp4");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("right.mp4: the table angles match at more than one offset"), std::string::npos)
+        << e.what();
+  }
 }
