@@ -48,6 +48,12 @@ void MaskEditor::stroke_to(const Eigen::Vector2d& uv) {
 
 void MaskEditor::end_stroke() { in_stroke_ = false; }
 
+void MaskEditor::replace(const cv::Mat& mask) {
+  begin_stroke(false, 1);
+  end_stroke();
+  mask_ = mask >= 128;
+}
+
 bool MaskEditor::step_back(std::vector<Step>& from, std::vector<Step>& to) {
   if (in_stroke_) end_stroke();
   if (from.empty()) return false;

@@ -31,6 +31,9 @@ class MaskEditor {
   /// The points of the current or last stroke, as painted (image pixels).
   const std::vector<Eigen::Vector2d>& last_stroke() const { return stroke_; }
 
+  /// Replaces the whole mask in one undoable step (edits kept from an earlier session).
+  void replace(const cv::Mat& mask);
+
   bool can_undo() const { return !undo_.empty(); }
   bool can_redo() const { return !redo_.empty(); }
   bool undo();

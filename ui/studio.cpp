@@ -241,6 +241,7 @@ bool Studio::open(const fs::path& path_in) {
     std::snprintf(export_path_, sizeof export_path_, "%s", proj->path("model.glb").c_str());
     message("opened " + proj->root.string() + " (capture " + cap_->root.string() + ")");
     refresh_plan_stale();
+    offer_kept_masks();
     // A fresh capture: its initial hull and the automatic skeleton guess start at once.
     if (!fs::exists(skel_file) && start_job("fit")) {
       auto_guess_ = true;
@@ -611,6 +612,7 @@ void Studio::request_cancel_job() {
 void Studio::terminate() {
   if (closing_) return;
   closing_ = true;
+  keep_unsaved_masks();
   if (jobs_.running()) jobs_.cancel();
 }
 

@@ -174,6 +174,10 @@ class Studio {
   bool save_masks();
   /// Edited masks not saved yet.
   int unsaved_masks() const;
+  /// When the studio is stopped by a signal (SIGTERM at logout, Ctrl-C), unsaved mask edits go
+  /// to <project>/recovery/masks/<camera>/<frame>.png; the next open of the project offers them
+  /// back (unsaved, one undo from the file's mask) or discards them. Returns how many were kept.
+  int keep_unsaved_masks();
   /// Screen position of image pixel uv in a camera's view, as drawn in the last frame.
   std::optional<Eigen::Vector2d> image_to_screen(const std::string& camera, const Eigen::Vector2d& uv) const;
 
@@ -239,6 +243,9 @@ class Studio {
   void mask_shortcuts();
   /// Asks before `then` when mask edits are unsaved (they would be lost), else runs it.
   void confirm_discard_masks(const std::string& what, std::function<void()> then);
+  /// After an open: the question whether to restore the edits keep_unsaved_masks() left.
+  void offer_kept_masks();
+  void restore_kept_masks(const std::filesystem::path& dir);
   void render_model_silhouette(ImageViewState& v);
   void composite(ImageViewState& v, unsigned image_tex, unsigned mask_tex, const std::string& mask_key);
   // viewport3d.cpp

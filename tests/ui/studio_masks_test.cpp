@@ -227,3 +227,56 @@ TEST(StudioMasks, ACameraWithoutMasksGetsItsSegmentationWrittenFirst) {
 }
 
 }  // namespace
+
+// Stopped by a signal with an unsaved edit (SIGTERM at logout calls Studio::terminate): the edit
+// is kept in the project, the next open offers it back unsaved (undo returns to the file's mask),
+// Save writes it; a second stop and No discard the kept edit.
+TEST(StudioMasks, UnsavedEditsSurviveASignalAndComeBackOnTheNextOpen) {
+  tt::test::TempDir dir;
+  setenv("XDG_CONFIG_HOME", (dir / "config").c_str(), 1);
+  const auto demo = tt::test::make_demo(dir.path());
+  const fs::path png = demo.capture / "masks" / "L" / "0001.png";
+  const cv::Mat before = cv::imread(png.string(), cv::IMREAD_GRAYSCALE);
+  cv::Mat painted;
+  const std::string paint = "open " + demo.project.string() + "\nframe 1\nmask_mode L\nbrush 9.5\npaint L 40.37 30.61\n";
+  {
+    auto host = tt::ui::create_headless_host(1280, 800);
+    tt::ui::Studio studio(*host);
+    const auto r = run_script(studio, *host, paint);
+    ASSERT_FALSE(r.failed) << r.error << "\n" << r.out;
+    studio.set_frame(1);
+    painted = studio.find_mask_edit(0, 1)->mask().clone();
+    studio.terminate();
+  }
+  const fs::path kept = demo.project / "recovery" / "masks" / "L" / "0001.png";
+  ASSERT_TRUE(fs::exists(kept));
+  EXPECT_EQ(cv::countNonZero(cv::imread(png.string(), cv::IMREAD_GRAYSCALE) != before), 0) << "masks/ untouched";
+  {
+    auto host = tt::ui::create_headless_host(1280, 800);
+    tt::ui::Studio studio(*host);
+    const auto r = run_script(studio, *host, "open " + demo.project.string() + "\nconfirm yes\nframe 1\nprint_mask L\n");
+    ASSERT_FALSE(r.failed) << r.error << "\n" << r.out;
+    EXPECT_NE(r.out.find("asked: 1 edited mask(s) were not saved when the studio was stopped"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("unsaved, undo yes"), std::string::npos) << r.out;
+    EXPECT_EQ(studio.unsaved_masks(), 1);
+    EXPECT_EQ(cv::countNonZero(studio.find_mask_edit(0, 1)->mask() != painted), 0);
+    EXPECT_FALSE(fs::exists(kept)) << "restored: no longer kept";
+    ASSERT_TRUE(studio.save_masks());
+  }
+  EXPECT_EQ(cv::countNonZero((cv::imread(png.string(), cv::IMREAD_GRAYSCALE) >= 128) != painted), 0);
+  // Kept once more, then discarded.
+  {
+    auto host = tt::ui::create_headless_host(1280, 800);
+    tt::ui::Studio studio(*host);
+    const auto r = run_script(studio, *host, paint);
+    ASSERT_FALSE(r.failed) << r.error << "\n" << r.out;
+    studio.terminate();
+  }
+  ASSERT_TRUE(fs::exists(kept));
+  auto host = tt::ui::create_headless_host(1280, 800);
+  tt::ui::Studio studio(*host);
+  const auto r = run_script(studio, *host, "open " + demo.project.string() + "\nconfirm no\n");
+  ASSERT_FALSE(r.failed) << r.error << "\n" << r.out;
+  EXPECT_EQ(studio.unsaved_masks(), 0);
+  EXPECT_FALSE(fs::exists(demo.project / "recovery"));
+}
