@@ -65,76 +65,6 @@ std::vector<tt::capture::StreamSource> sources_of(const ImportArgs& a) {
   return s;
 }
 
-/// The table's angle along each stream, from the board a rig camera sees (computed once per
-/// camera, from stream frame 0).
-class AngleCurves {
- public:
-  AngleCurves(const ImportArgs& a, const tt::JobContext& job) : rig_(tt::capture::read_rig(a.rig)), board_(a.board.spec()), job_(job) {}
-  const tt::capture::Capture& rig() const { return rig_; }
-  const std::vector<double>& of(const tt::capture::StreamSource& s) {
-    auto it = curves_.find(s.camera);
-    if (it != curves_.end()) return it->second;
-    const tt::capture::Camera* cam = nullptr;
-    for (const auto& c : rig_.cameras) cam = c.name == s.camera ? &c : cam;
-    if (!cam) tt::input_error("import: the rig has no camera " + s.camera);
-    tt::capture::ImageStream stream(s.path);
-    return curves_[s.camera] = tt::calib::table_angle_curve(stream, *cam, board_, 0, job_);
-  }
-
- private:
-  tt::capture::Capture rig_;
-  tt::calib::BoardSpec board_;
-  tt::JobContext job_;
-  std::map<std::string, std::vector<double>> curves_;
-};
-
-tt::capture::StreamSource* source_of(tt::capture::StreamImportOptions& opt, const std::string& camera, const char* option) {
-  for (auto& s : opt.sources)
-    if (s.camera == camera) return &s;
-  tt::input_error(std::string("import: ") + option + " " + camera + ": no stream for that camera");
-}
-
-/// --sync-by-table: each stream's offset against the first camera's, where the table angles
-/// that the board shows in both match.
-void sync_streams(const ImportArgs& a, tt::capture::StreamImportOptions& opt, AngleCurves& curves, std::vector<std::string>& notes) {
-  if (!a.offsets.empty()) tt::input_error("import: --sync-by-table finds the offsets; give it or --offset, not both");
-  const auto& ref = *source_of(opt, curves.rig().cameras.at(0).name, "--sync-by-table");
-  const std::vector<double> first = curves.of(ref);
-  for (auto& s : opt.sources) {
-    if (s.camera == ref.camera) continue;
-    const auto& other = curves.of(s);
-    const int shift = static_cast<int>(std::max(first.size(), other.size())) - 1;
-    const auto sync = tt::calib::sync_by_table_angle(first, other, shift, s.path.string());
-    s.offset = sync.offset;
-    char line[200];
-    std::snprintf(line, sizeof line, "%s: offset %d from the table angles (%d frames compared, median %.2f deg apart)",
-                  s.camera.c_str(), sync.offset, sync.frames_compared, sync.residual_deg);
-    notes.push_back(line);
-  }
-}
-
-/// --every-deg: the frames where the board in the angle camera's stream shows the table turned by
-/// each step, as the first camera's stream indices, and their measured angles.
-void select_by_angle(const ImportArgs& a, tt::capture::StreamImportOptions& opt, AngleCurves& curves, std::vector<std::string>& notes) {
-  if (a.step_deg != 0) tt::input_error("import: --every-deg measures the table's angles; --step-deg would replace them");
-  if (a.selection.every > 0 || a.selection.every_s > 0) tt::input_error("import: --every-deg, --every and --every-s exclude each other");
-  const std::string name = a.angle_camera.empty() ? curves.rig().cameras.at(0).name : a.angle_camera;
-  const auto& src = *source_of(opt, name, "--angle-camera");
-  const std::vector<double>& curve = curves.of(src);
-  tt::calib::TableAngleOptions to;
-  to.every_deg = a.every_deg;
-  to.first = std::clamp(a.selection.first + src.offset, 0, static_cast<int>(curve.size()));
-  to.count = a.selection.count;
-  const auto sel = tt::calib::select_by_table_angle(std::vector<double>(curve.begin() + to.first, curve.end()), src.path.string(), to);
-  opt.selection.frames.clear();
-  for (int k : sel.frames) opt.selection.frames.push_back(k - src.offset);  // the first camera's index
-  opt.angles_deg = sel.angles_deg;
-  char line[200];
-  std::snprintf(line, sizeof line, "%s: %zu frames by table angle, every %.1f deg to %.2f deg (%d frames without the board)",
-                name.c_str(), sel.frames.size(), a.every_deg, sel.angles_deg.back(), sel.without_board);
-  notes.push_back(line);
-}
-
 int run_streams(const ImportArgs& a) {
   tt::capture::StreamImportOptions opt;
   opt.sources = sources_of(a);
@@ -143,9 +73,9 @@ int run_streams(const ImportArgs& a) {
   const auto job = tt::app::cli_job(a.quiet);
   std::vector<std::string> notes;
   if (a.sync_by_table || a.every_deg != 0) {
-    AngleCurves curves(a, job);
-    if (a.sync_by_table) sync_streams(a, opt, curves, notes);
-    if (a.every_deg != 0) select_by_angle(a, opt, curves, notes);
+    if (!a.offsets.empty() && a.sync_by_table) tt::input_error("import: --sync-by-table finds the offsets; give it or --offset, not both");
+    notes = tt::calib::apply_table_angles(tt::capture::read_rig(a.rig), a.board.spec(), {a.sync_by_table, a.every_deg, a.angle_camera},
+                                          opt, job);
   }
   auto rep = tt::capture::import_streams(a.rig, opt, a.out, job);
   rep.notes.insert(rep.notes.begin(), notes.begin(), notes.end());

@@ -3,6 +3,7 @@
 // the board warped into a camera at a known pose, and a board lying on a turning table.
 #include <cmath>
 #include <filesystem>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/calib/board.hpp"
+#include "core/capture/capture.hpp"
 
 namespace tt::test {
 
@@ -92,6 +94,39 @@ inline void write_table_photos(const std::vector<double>& angles_deg, const cv::
     std::snprintf(name, sizeof name, "%04zu.png", k);
     cv::imwrite((dir / name).string(), img);
   }
+}
+
+/// A rig of cameras L and R (800x600, dir/rig/capture.json without images) around a table with a
+/// board on it, and each camera's photos (dir/L, dir/R) of the table turning unevenly by 1-2.5
+/// degrees a frame; R started filming `r_early` frames before L. Returns the table's angle at
+/// each of L's frames.
+inline std::vector<double> write_board_rig(const std::filesystem::path& dir, int frames, int r_early) {
+  const cv::Matx33d K(900, 0, 401, 0, 900, 298, 0, 0, 1);
+  const cv::Size size(800, 600);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> step(1.0, 2.5);
+  std::vector<double> truth = {0.0};
+  for (int k = 1; k < frames + r_early; ++k) truth.push_back(truth.back() + step(rng));
+  tt::capture::Capture rig;
+  rig.root = dir / "rig";
+  const Eigen::Matrix4d from_table[2] = {tt::test::looking_at_table(0.8, 55), tt::test::looking_at_table(0.9, 35)};
+  for (int c = 0; c < 2; ++c) {
+    tt::capture::Camera cam;
+    cam.name.push_back(c == 0 ? 'L' : 'R');
+    cam.width = size.width;
+    cam.height = size.height;
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) cam.K(r, k) = K(r, k);
+    cam.world_to_camera = from_table[c];
+    rig.cameras.push_back(cam);
+    // L's frame k is the table at truth[r_early + k]; R's frame k at truth[k].
+    const auto first = truth.begin() + (c == 0 ? r_early : 0);
+    tt::test::write_table_photos(std::vector<double>(first, first + frames), K, from_table[c], size, dir / cam.name);
+  }
+  rig.frames.push_back({0, Eigen::Matrix4d::Identity()});
+  std::filesystem::create_directories(rig.root);
+  tt::capture::write_capture_json(rig);
+  return std::vector<double>(truth.begin() + r_early, truth.end());
 }
 
 }  // namespace tt::test

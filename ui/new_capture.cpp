@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/calib/rig.hpp"
+#include "core/calib/table_angles.hpp"
 #include "core/silhouette/capture_silhouettes.hpp"
 #include "core/silhouette/segmentation.hpp"
 #include "core/util/error.hpp"
@@ -138,10 +139,16 @@ bool NewCaptureDraft::set(const std::string& field, const std::string& v, std::s
   else if (field == "frames") ok = parse_int(v, selection.count) && selection.count >= 0;
   else if (field == "first") ok = parse_int(v, selection.first) && selection.first >= 0;
   else if (field == "step_deg") ok = parse_double(v, step_deg);
+  else if (field == "sync_by_table") ok = parse_bool(v, sync_by_table);
+  else if (field == "every_deg") ok = parse_double(v, every_deg) && every_deg >= 0;
+  else if (field == "angle_camera") angle_camera = v;
   else if (field == "out") out = v;
   else if (field == "segment") ok = parse_bool(v, segment);
   else ok = false;
   if (!ok && error) *error = "new capture: bad field or value: " + field + " " + v;
+  if (ok && (field == "every" || field == "every_s" || field == "frames" || field == "first" || field == "step_deg" ||
+             field == "every_deg" || field == "angle_camera" || field.rfind("camera.", 0) == 0))
+    clear_table_frames();
   return ok;
 }
 
@@ -236,12 +243,31 @@ capture::StreamImportOptions NewCaptureDraft::import_options() const {
   for (const auto& c : cameras) o.sources.push_back({c.name, c.stream, c.offset});
   o.selection = selection;
   o.step_deg = step_deg;
+  o.angles_deg = table_angles_;
   return o;
+}
+
+void NewCaptureDraft::clear_table_frames() {
+  selection.frames.clear();
+  table_angles_.clear();
+}
+
+void NewCaptureDraft::find_by_table(const JobContext& ctx) {
+  if (!sync_by_table && every_deg <= 0) input_error("board on the table: choose sync by the table or a step in degrees");
+  if (!rig_) assemble();
+  clear_table_frames();
+  capture::StreamImportOptions o = import_options();
+  table_notes_ = calib::apply_table_angles(*rig_, board_spec(), {sync_by_table, every_deg, angle_camera}, o, ctx);
+  for (auto& c : cameras)
+    for (const auto& s : o.sources)
+      if (s.camera == c.name) c.offset = s.offset;
+  selection.frames = o.selection.frames;
+  table_angles_ = o.angles_deg;
 }
 
 std::vector<int> NewCaptureDraft::kept_frames() const {
   if (!rig_ || cameras.empty() || cameras[0].stream_frames <= 0) return {};
-  const int wanted = step_deg != 0 ? 0 : static_cast<int>(rig_->frames.size());
+  const int wanted = step_deg != 0 || !table_angles_.empty() ? 0 : static_cast<int>(rig_->frames.size());
   return capture::select_frames(selection, cameras[0].stream_frames, cameras[0].fps, wanted, cameras[0].stream);
 }
 

@@ -63,12 +63,18 @@ class NewCaptureDraft {
   bool charuco = false;
   capture::FrameSelection selection;
   double step_deg = 0;  // != 0: a constant table step instead of the rig's poses
+  // The board on the table (core/calib/table_angles.hpp): offsets found from the table angles
+  // each camera sees, and frames kept every every_deg of turn with their measured angles.
+  bool sync_by_table = false;
+  double every_deg = 0;
+  std::string angle_camera;
   std::string out;
   bool segment = true;  // write masks/ after the images
 
   /// Sets a field by name, as the script driver does: rig, turntable, turntable_images, board,
   /// square, charuco, board_thickness, constant_step, every, every_s, frames, first, step_deg,
-  /// out, segment, cameras (a count), and camera.I.FIELD for name, role (reconstruct|holdout),
+  /// sync_by_table, every_deg, angle_camera, out, segment, cameras (a count), and
+  /// camera.I.FIELD for name, role (reconstruct|holdout),
   /// stream, intrinsics, board_images, stereo, background, offset. False with *error otherwise.
   bool set(const std::string& field, const std::string& value, std::string* error);
 
@@ -78,6 +84,9 @@ class NewCaptureDraft {
   void calibrate_turntable(const JobContext& ctx);
   /// The rig from the rig file or the calibrations.
   void assemble();
+  /// Reads the board in the streams (sync_by_table, every_deg): sets the cameras' offsets and the
+  /// frames kept with their angles (until the selection changes).
+  void find_by_table(const JobContext& ctx);
   void preview(int frame, const JobContext& ctx);
   /// Writes the capture (images, then masks when `segment`); returns its folder.
   fs::path write(const JobContext& ctx);
@@ -87,6 +96,12 @@ class NewCaptureDraft {
   const std::optional<calib::TurntableResult>& turntable() const { return turntable_; }
   const std::vector<SegmentPreview>& previews() const { return previews_; }
   int preview_frame() const { return preview_frame_; }
+  /// The table angles of the frames find_by_table() kept (empty otherwise).
+  const std::vector<double>& table_angles() const { return table_angles_; }
+  /// What find_by_table() found, a line each.
+  const std::vector<std::string>& table_notes() const { return table_notes_; }
+  /// Forgets the frames find_by_table() kept (the selection was changed).
+  void clear_table_frames();
   /// The stream frames the selection keeps (of the first camera), once streams and rig are known.
   std::vector<int> kept_frames() const;
   calib::BoardSpec board_spec() const;
@@ -97,6 +112,8 @@ class NewCaptureDraft {
   std::optional<calib::TurntableResult> turntable_;
   std::vector<SegmentPreview> previews_;
   int preview_frame_ = -1;
+  std::vector<double> table_angles_;  // of selection.frames, when find_by_table() kept them
+  std::vector<std::string> table_notes_;
 };
 
 /// The folder's image files in name order (InputError when it holds none).

@@ -73,6 +73,7 @@ bool NewCaptureWizard::run(const std::string& step, int arg, std::string* error)
   else if (step == "assemble") fn = [d](const JobContext&) { d->assemble(); };
   else if (step == "preview") fn = [d, arg](const JobContext& ctx) { d->preview(arg, ctx); };
   else if (step == "write") fn = [d](const JobContext& ctx) { d->write(ctx); };
+  else if (step == "table_angles") fn = [d](const JobContext& ctx) { d->find_by_table(ctx); };
   else return fail("new capture: unknown step '" + step + "'");
   if (step != "preview" && step != "write" && !rig_from_file_) rig_from_file_ = !draft_.rig_file.empty();
   error_.clear();
@@ -290,20 +291,31 @@ void NewCaptureWizard::draw_turntable() {
 
 void NewCaptureWizard::draw_frames() {
   auto& s = draft_.selection;
+  bool changed = false;
   ImGui::SetNextItemWidth(100);
-  ImGui::InputInt("first frame", &s.first);
+  changed |= ImGui::InputInt("first frame", &s.first);
   ImGui::SameLine();
   ImGui::SetNextItemWidth(100);
-  ImGui::InputInt("every K-th frame (0: spread)", &s.every);
+  changed |= ImGui::InputInt("every K-th frame (0: spread)", &s.every);
   ImGui::SameLine();
   ImGui::SetNextItemWidth(100);
-  ImGui::InputDouble("or every S seconds", &s.every_s, 0, 0, "%.3f");
+  changed |= ImGui::InputDouble("or every S seconds", &s.every_s, 0, 0, "%.3f");
   ImGui::SetNextItemWidth(100);
-  ImGui::InputInt("frames (0: the rig's)", &s.count);
+  changed |= ImGui::InputInt("frames (0: the rig's)", &s.count);
   ImGui::SameLine();
   ImGui::SetNextItemWidth(100);
-  ImGui::InputDouble("constant step (deg; 0: the rig's poses)", &draft_.step_deg, 0, 0, "%.3f");
+  changed |= ImGui::InputDouble("constant step (deg; 0: the rig's poses)", &draft_.step_deg, 0, 0, "%.3f");
+  // The board on the table (its pattern as on the calibration page): offsets and frames by angle.
+  ImGui::SetNextItemWidth(100);
+  changed |= ImGui::InputDouble("or every D deg of table turn (a board on the table)", &draft_.every_deg, 0, 0, "%.2f");
+  ImGui::SameLine();
+  ImGui::Checkbox("sync the streams by the table", &draft_.sync_by_table);
+  ImGui::SameLine();
+  button_step("Read the board", "table_angles");
+  for (const auto& line : draft_.table_notes()) ImGui::TextUnformatted(line.c_str());
   s.first = std::max(0, s.first), s.every = std::max(0, s.every), s.count = std::max(0, s.count);
+  draft_.every_deg = std::max(0.0, draft_.every_deg);
+  if (changed) draft_.clear_table_frames();
   try {
     const auto keep = draft_.kept_frames();
     if (keep.empty()) ImGui::TextDisabled("Inspect the streams and assemble the rig to see the frames kept.");
@@ -348,8 +360,12 @@ void NewCaptureWizard::draw_top_view() {
   dl->AddRectFilled(p0, ImVec2(p0.x + side, p0.y + side), IM_COL32(25, 25, 30, 255));
   const float table_r = 0.3f * scale;
   dl->AddCircle(mid, table_r, IM_COL32(180, 180, 180, 255), 48, 1.5f);
-  for (const auto& f : rig->frames) {
-    const double a = angle_deg_of(f.table_to_world) * M_PI / 180.0;
+  // A tick per table pose: the angles read from the board when there are, else the rig's.
+  std::vector<double> angles = draft_.table_angles();
+  if (angles.empty())
+    for (const auto& f : rig->frames) angles.push_back(angle_deg_of(f.table_to_world));
+  for (const double deg : angles) {
+    const double a = deg * M_PI / 180.0;
     dl->AddLine(at(0.12 * std::cos(a), 0.12 * std::sin(a)), at(0.3 * std::cos(a), 0.3 * std::sin(a)), IM_COL32(120, 200, 255, 255));
   }
   for (const auto& c : rig->cameras) {

@@ -47,7 +47,8 @@
 //                                  camera.0.stream, camera.1.stereo, out, ...)
 //   new_capture_page streams|calibration|frames|write
 //   new_capture_run STEP [ARG]     the wizard's buttons: inspect, calibrate_intrinsics CAMERA,
-//                                  calibrate_turntable, assemble, preview FRAME, write
+//                                  calibrate_turntable, assemble, table_angles (read the board
+//                                  on the table: sync_by_table, every_deg), preview FRAME, write
 //   new_capture_wait [TIMEOUT_MS]  until the step has ended; fails with its error; prints what
 //                                  it found (a write then opens the capture)
 //   mask_mode CAMERA|off           paint the shown frame's mask in CAMERA's view (issue 23)

@@ -25,6 +25,7 @@ void print_results(const NewCaptureDraft& d, std::ostream& out) {
   }
   if (d.turntable()) out << "turntable: " << d.turntable()->frames.size() << " frames, step " << d.turntable()->step_deg << " deg\n";
   if (d.rig()) out << "rig: " << d.rig()->cameras.size() << " cameras, " << d.rig()->frames.size() << " table poses\n";
+  for (const auto& line : d.table_notes()) out << "table: " << line << "\n";
   for (size_t i = 0; i < d.previews().size(); ++i)
     out << "preview " << d.cameras[i].name << ": " << std::setprecision(3) << d.previews()[i].coverage << " subject ("
         << d.previews()[i].source << d.previews()[i].error << ")\n";

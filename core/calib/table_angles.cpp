@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <optional>
 
 #include <Eigen/Geometry>
@@ -152,6 +153,85 @@ StreamSync sync_by_table_angle(const std::vector<double>& first, const std::vect
     input_error(stream + ": the table angles match at more than one offset (" + std::to_string(off1) + ": " + fmt_deg(r1) +
                 " deg; another: " + fmt_deg(r2) + " deg): does the table turn while both cameras see the board?");
   return {off1, r1, compared[best]};
+}
+
+namespace {
+
+// The table's angle along each stream that a rig camera filmed, read once per camera.
+class AngleCurves {
+ public:
+  AngleCurves(const capture::Capture& rig, const BoardSpec& board, const JobContext& ctx) : rig_(rig), board_(board), ctx_(ctx) {}
+  const std::vector<double>& of(const capture::StreamSource& s) {
+    auto it = curves_.find(s.camera);
+    if (it != curves_.end()) return it->second;
+    const int c = rig_.camera_index(s.camera);
+    if (c < 0) input_error("import: the rig has no camera " + s.camera);
+    capture::ImageStream stream(s.path);
+    return curves_[s.camera] = table_angle_curve(stream, rig_.cameras[static_cast<size_t>(c)], board_, 0, ctx_);
+  }
+
+ private:
+  const capture::Capture& rig_;
+  const BoardSpec& board_;
+  const JobContext& ctx_;
+  std::map<std::string, std::vector<double>> curves_;
+};
+
+capture::StreamSource& source_of(capture::StreamImportOptions& opt, const std::string& camera, const char* option) {
+  for (auto& s : opt.sources)
+    if (s.camera == camera) return s;
+  input_error(std::string("import: ") + option + " " + camera + ": no stream for that camera");
+}
+
+void sync_streams(const capture::Capture& rig, capture::StreamImportOptions& opt, AngleCurves& curves,
+                  std::vector<std::string>& notes) {
+  const capture::StreamSource& ref = source_of(opt, rig.cameras.at(0).name, "--sync-by-table");
+  const std::vector<double> first = curves.of(ref);
+  for (auto& s : opt.sources) {
+    if (s.camera == ref.camera) continue;
+    const auto& other = curves.of(s);
+    const int shift = static_cast<int>(std::max(first.size(), other.size())) - 1;
+    const StreamSync sync = sync_by_table_angle(first, other, shift, s.path.string());
+    s.offset = sync.offset;
+    char line[200];
+    std::snprintf(line, sizeof line, "%s: offset %d from the table angles (%d frames compared, median %.2f deg apart)",
+                  s.camera.c_str(), sync.offset, sync.frames_compared, sync.residual_deg);
+    notes.push_back(line);
+  }
+}
+
+void select_by_angle(const capture::Capture& rig, const TableAngleImport& t, capture::StreamImportOptions& opt,
+                     AngleCurves& curves, std::vector<std::string>& notes) {
+  if (opt.step_deg != 0) input_error("import: --every-deg measures the table's angles; --step-deg would replace them");
+  if (opt.selection.every > 0 || opt.selection.every_s > 0) input_error("import: --every-deg, --every and --every-s exclude each other");
+  const std::string name = t.angle_camera.empty() ? rig.cameras.at(0).name : t.angle_camera;
+  const capture::StreamSource& src = source_of(opt, name, "--angle-camera");
+  const std::vector<double>& curve = curves.of(src);
+  TableAngleOptions to;
+  to.every_deg = t.every_deg;
+  to.first = std::clamp(opt.selection.first + src.offset, 0, static_cast<int>(curve.size()));
+  to.count = opt.selection.count;
+  const auto sel = select_by_table_angle(std::vector<double>(curve.begin() + to.first, curve.end()), src.path.string(), to);
+  opt.selection.frames.clear();
+  for (int k : sel.frames) opt.selection.frames.push_back(k - src.offset);  // the first camera's index
+  opt.angles_deg = sel.angles_deg;
+  char line[200];
+  std::snprintf(line, sizeof line, "%s: %zu frames by table angle, every %.1f deg to %.2f deg (%d frames without the board)",
+                name.c_str(), sel.frames.size(), t.every_deg, sel.angles_deg.back(), sel.without_board);
+  notes.push_back(line);
+}
+
+}  // namespace
+
+std::vector<std::string> apply_table_angles(const capture::Capture& rig, const BoardSpec& board, const TableAngleImport& t,
+                                            capture::StreamImportOptions& opt, const JobContext& ctx) {
+  std::vector<std::string> notes;
+  if (!t.sync && t.every_deg == 0) return notes;
+  if (rig.cameras.empty()) input_error("import: the rig has no camera");
+  AngleCurves curves(rig, board, ctx);
+  if (t.sync) sync_streams(rig, opt, curves, notes);
+  if (t.every_deg != 0) select_by_angle(rig, t, opt, curves, notes);
+  return notes;
 }
 
 }  // namespace tt::calib

@@ -56,4 +56,20 @@ struct StreamSync {
 StreamSync sync_by_table_angle(const std::vector<double>& first, const std::vector<double>& other, int max_shift,
                                const std::string& stream);
 
+/// What a stream import takes from the board on the table (`turntable import`, the studio's New
+/// capture): offsets found by the angles (sync), frames kept by angle (every_deg > 0).
+struct TableAngleImport {
+  bool sync = false;
+  double every_deg = 0;
+  std::string angle_camera;  // whose stream's angles select the frames ("": the rig's first camera)
+};
+
+/// Sets opt's sources' offsets (sync: each against the rig's first camera's stream, replacing
+/// those given) and opt.selection.frames and opt.angles_deg (every_deg) from the rig's cameras'
+/// streams; returns a line per finding. InputError naming the option and camera or stream when
+/// they cannot be: every_deg with a constant step, --every or --every-s, a camera without a
+/// stream, a stream without the board.
+std::vector<std::string> apply_table_angles(const capture::Capture& rig, const BoardSpec& board, const TableAngleImport& t,
+                                            capture::StreamImportOptions& opt, const JobContext& ctx = {});
+
 }  // namespace tt::calib

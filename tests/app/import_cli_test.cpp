@@ -86,48 +86,12 @@ TEST(ImportCli, PhotoFoldersImportWithAConstantStep) {
   EXPECT_NEAR(back.frames[3].table_to_world(0, 0), std::cos(36.0 * M_PI / 180.0), 1e-12);
 }
 
-namespace {
-
-/// A rig of cameras L and R (800x600) around a table with a board on it, and each camera's photos
-/// of the table turning unevenly by 1-2.5 degrees a frame; R started filming `r_early` frames
-/// before L. Returns the table's angle at each of L's frames.
-std::vector<double> board_rig(const fs::path& dir, int frames, int r_early) {
-  const cv::Matx33d K(900, 0, 401, 0, 900, 298, 0, 0, 1);
-  const cv::Size size(800, 600);
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> step(1.0, 2.5);
-  std::vector<double> truth = {0.0};
-  for (int k = 1; k < frames + r_early; ++k) truth.push_back(truth.back() + step(rng));
-  tt::capture::Capture rig;
-  rig.root = dir / "rig";
-  const Eigen::Matrix4d from_table[2] = {tt::test::looking_at_table(0.8, 55), tt::test::looking_at_table(0.9, 35)};
-  for (int c = 0; c < 2; ++c) {
-    tt::capture::Camera cam;
-    cam.name.push_back(c == 0 ? 'L' : 'R');
-    cam.width = size.width;
-    cam.height = size.height;
-    for (int r = 0; r < 3; ++r)
-      for (int k = 0; k < 3; ++k) cam.K(r, k) = K(r, k);
-    cam.world_to_camera = from_table[c];
-    rig.cameras.push_back(cam);
-    // L's frame k is the table at truth[r_early + k]; R's frame k at truth[k].
-    const auto first = truth.begin() + (c == 0 ? r_early : 0);
-    tt::test::write_table_photos(std::vector<double>(first, first + frames), K, from_table[c], size, dir / cam.name);
-  }
-  rig.frames.push_back({0, Eigen::Matrix4d::Identity()});
-  fs::create_directories(rig.root);
-  tt::capture::write_capture_json(rig);
-  return std::vector<double>(truth.begin() + r_early, truth.end());
-}
-
-}  // namespace
-
 // A board lying on the table while the table turns unevenly: --every-deg keeps a frame per 12
 // degrees of turn that L's stream shows (the measured angles become the table poses), and
 // --sync-by-table finds that R's stream started 2 frames early.
 TEST(ImportCli, FramesKeptByTheTableAngleAndStreamsSynchronisedByIt) {
   tt::test::TempDir tmp;
-  board_rig(tmp.path(), 50, 2);
+  tt::test::write_board_rig(tmp.path(), 50, 2);
   const std::string streams = " --rig " + (tmp / "rig").string() + " --photos L=" + (tmp / "L").string() + " --photos R=" +
                               (tmp / "R").string();
   const auto r = run_cli("import" + streams + " --every-deg 12 --frames 6 --sync-by-table --json --quiet --out " +

@@ -7,6 +7,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "tests/board_views.hpp"
 #include "tests/rig_files.hpp"
 #include "tests/test_support.hpp"
 #include "tests/ui/demo_fixture.hpp"
@@ -105,4 +106,32 @@ TEST(NewCapture, IntrinsicsAreCalibratedInTheWizardFromBoardPictures) {
                                         "new_capture_run calibrate_intrinsics 1\nnew_capture_wait 60000\n");
   EXPECT_TRUE(bad.failed);
   EXPECT_NE(bad.error.find("nowhere: not a folder"), std::string::npos) << bad.error;
+}
+
+// A board left on the turning table: "Read the board" finds that R's photos started 2 frames
+// early and keeps a frame per 12 degrees of turn, and the capture written has those frames with
+// their measured angles.
+TEST(NewCapture, TheBoardOnTheTableSynchronisesTheStreamsAndKeepsAFramePerStep) {
+  tt::test::TempDir tmp;
+  setenv("XDG_CONFIG_HOME", (tmp / "config").c_str(), 1);
+  tt::test::write_board_rig(tmp.path(), 50, 2);
+  const fs::path out = tmp / "made";
+  const std::string script = "new_capture\nnew_capture_set cameras 2\n"
+                             "new_capture_set camera.0.name L\nnew_capture_set camera.0.stream " + (tmp / "L").string() + "\n"
+                             "new_capture_set camera.1.name R\nnew_capture_set camera.1.stream " + (tmp / "R").string() + "\n"
+                             "new_capture_set rig " + (tmp / "rig").string() + "\nnew_capture_set segment false\n"
+                             "new_capture_set frames 6\nnew_capture_set every_deg 12\nnew_capture_set sync_by_table true\n"
+                             "new_capture_run inspect\nnew_capture_wait 60000\nnew_capture_page frames\n"
+                             "new_capture_run table_angles\nnew_capture_wait 120000\n" + shot("frames_by_table") +
+                             "new_capture_set out " + out.string() + "\nnew_capture_run write\nnew_capture_wait 120000\n";
+  auto host = tt::ui::create_headless_host(1280, 800);
+  tt::ui::Studio studio(*host);
+  const auto r = tt::test::run_script(studio, *host, script);
+  ASSERT_FALSE(r.failed) << r.error << "\n" << r.out;
+  EXPECT_NE(r.out.find("table: R: offset 2 from the table angles"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("table: L: 6 frames by table angle, every 12.0 deg"), std::string::npos) << r.out;
+  const auto made = tt::capture::read_capture(out);
+  ASSERT_EQ(made.frames.size(), 6u);
+  const Eigen::AngleAxisd last(Eigen::Matrix3d(made.frames[5].table_to_world.topLeftCorner<3, 3>()));
+  EXPECT_NEAR(last.angle() * 180 / M_PI, 60.0, 1.35);
 }
