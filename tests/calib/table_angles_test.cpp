@@ -80,29 +80,24 @@ TEST(TableAngles, KeepsTheFrameNearestToEachStepWithItsMeasuredAngle) {
 
 TEST(TableAngles, ATableTurningMoreThanAStepBetweenFramesIsNamed) {
   // Curves as table_angle_curve gives them (degrees per frame; NaN: no board).
-  calib::TableAngleOptions opt;
-  opt.every_deg = 10;
-  opt.count = 3;
-  opt.first = 100;
-  try {
-    calib::select_by_table_angle({0, 4, 8, 23, 27}, "left.mp4", opt);
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("left.mp4: the table turns 15.0 deg between frames 102 and 103"), std::string::npos)
-        << e.what();
-  }
-  opt.every_deg = 5;
-  opt.count = 8;
-  opt.first = 0;
-  try {
-    calib::select_by_table_angle({0, 4, 8, 12, 16}, "s", opt);
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("s: the table turns 16.0 deg from frame 0 to 4, 4 of 8 steps of 5.0 deg"),
-              std::string::npos) << e.what();
-  }
+  const auto error_of = [](const std::vector<double>& curve, double every, int count, int first) -> std::string {
+    calib::TableAngleOptions opt;
+    opt.every_deg = every;
+    opt.count = count;
+    opt.first = first;
+    try {
+      calib::select_by_table_angle(curve, "left.mp4", opt);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  EXPECT_EQ(error_of({0, 4, 8, 23, 27}, 10, 3, 100),
+            "left.mp4: the table turns 15.0 deg between frames 102 and 103, more than --every-deg 10.0 (or the board's "
+            "pose flipped there)");
+  EXPECT_EQ(error_of({0, 4, 8, 12, 16}, 5, 8, 0), "left.mp4: the table turns 16.0 deg from frame 0 to 4, 4 of 8 steps of 5.0 deg");
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_THROW(calib::select_by_table_angle({nan, nan}, "s", opt), InputError);
+  EXPECT_EQ(error_of({nan, nan}, 5, 8, 0), "left.mp4: no frame from 0 on shows the board");
 }
 
 TEST(TableAngles, TwoCamerasFilmingOneTurnAreSynchronisedByTheAnglesTheySee) {
