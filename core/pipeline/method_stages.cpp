@@ -140,9 +140,24 @@ void RunState::stage(const std::string& name, const std::function<void()>& load,
   ctx.check_stop();
   const StageSpec sp = spec(name);
   const std::string key = spec_key(sp, S, keys);
-  if (log.fresh(name, key, sp.outputs)) {
-    load();
-  } else {
+  bool reuse = log.fresh(name, key, sp.outputs);
+  if (reuse) {
+    // A recorded stage whose saved output cannot be read (a file damaged or cut short since) is
+    // computed again, with a warning, rather than ending the run.
+    std::string why;
+    try {
+      load();
+    } catch (const InputError& e) {
+      why = e.what();
+    } catch (const nlohmann::json::exception& e) {  // a step file of the right syntax but not its content
+      why = e.what();
+    }
+    if (!why.empty()) {
+      report["warnings"].push_back("stage " + name + ": its saved output cannot be read (" + why + "); computed again");
+      reuse = false;
+    }
+  }
+  if (!reuse) {
     compute();
     log.done(name, key);
   }

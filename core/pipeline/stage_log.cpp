@@ -1,5 +1,6 @@
 #include "core/pipeline/stage_log.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 
@@ -44,6 +45,7 @@ bool StageLog::fresh(const std::string& stage, const std::string& key, const std
 
 void StageLog::done(const std::string& stage, const std::string& key) {
   j_[stage] = key;
+  reused_.erase(std::remove(reused_.begin(), reused_.end(), stage), reused_.end());  // its output was unreadable
   ran_.push_back(stage);
   write_json_atomic(file_, j_);
 }

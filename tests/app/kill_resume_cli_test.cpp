@@ -103,3 +103,36 @@ TEST(KillResumeCli, AnOutputThatCannotBeWrittenIsOneLine) {
 }
 
 }  // namespace
+
+namespace {
+
+// A project whose saved step files were damaged since (a PLY cut short, a JSON file of another
+// shape): the next run computes those stages again, says so, and ends with a model about as good
+// (held-out within 0.01; not byte for byte the same model).
+TEST(KillResumeCli, AStageWhoseSavedOutputIsDamagedIsComputedAgain) {
+  tt::test::TempDir dir;
+  const fs::path cap = dir / "cap", proj = dir / "proj";
+  ASSERT_EQ(tt::test::run_cli("synth --out " + cap.string() + " --frames 6 --step 60 --size 240x180 --quiet").status, 0);
+  std::string flags = " --no-texture";
+  for (const char* f : kFlags) flags += std::string(" ") + f;
+  const auto first = tt::test::run_cli("reconstruct " + cap.string() + " --out " + proj.string() + flags);
+  ASSERT_EQ(first.status, 0) << first.out;
+  const double heldout = tt::read_json(proj / "report.json").at("heldout_jaccard").at("refined").get<double>();
+  const fs::path rest = proj / "final" / "rest.ply";
+  fs::resize_file(rest, fs::file_size(rest) / 2);
+  tt::write_json_atomic(proj / "iter_01" / "energy.json", nlohmann::json{{"unexpected", 1}});
+  const auto again = tt::test::run_cli("reconstruct " + cap.string() + " --out " + proj.string() + flags);
+  ASSERT_EQ(again.status, 0) << again.out;
+  EXPECT_NE(again.out.find("warning: stage final: its saved output cannot be read (" + rest.string() + ": truncated"),
+            std::string::npos) << again.out;
+  EXPECT_NE(again.out.find("warning: stage track_1: its saved output cannot be read"), std::string::npos) << again.out;
+  const auto report = tt::read_json(proj / "report.json");
+  const auto ran = report.at("ran_steps").get<std::vector<std::string>>();
+  EXPECT_NE(std::find(ran.begin(), ran.end(), "final"), ran.end());
+  const auto reused = report.at("reused_steps").get<std::vector<std::string>>();
+  EXPECT_EQ(std::find(reused.begin(), reused.end(), "final"), reused.end());
+  EXPECT_NE(std::find(reused.begin(), reused.end(), "refine_1"), reused.end());
+  EXPECT_NEAR(report.at("heldout_jaccard").at("refined").get<double>(), heldout, 0.01);  // 0.927 -> 0.931 here
+}
+
+}  // namespace
