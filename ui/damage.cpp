@@ -59,13 +59,8 @@ DamageRect DamageTracker::update(const ImDrawData& d) {
   bool callback = false;
   for (int i = 0; i < d.CmdListsCount; ++i) {
     const ImDrawList& l = *d.CmdLists[i];
-    uint64_t h = hash_bytes(l.VtxBuffer, 1469598103934665603ull);
-    h = hash_bytes(l.IdxBuffer, h);
-    for (const ImDrawCmd& c : l.CmdBuffer) {
-      callback = callback || c.UserCallback != nullptr;
-      const ImDrawCmd k[1] = {c};
-      h = h * 1099511628211ull ^ std::hash<std::string_view>{}(std::string_view(reinterpret_cast<const char*>(k), sizeof k));
-    }
+    const uint64_t h = hash_bytes(l.CmdBuffer, hash_bytes(l.IdxBuffer, hash_bytes(l.VtxBuffer, 1469598103934665603ull)));
+    for (const ImDrawCmd& c : l.CmdBuffer) callback = callback || c.UserCallback != nullptr;
     now.push_back({h, bounds_of(l)});
   }
   // Partial redraw assumes ImGui's coordinates are the framebuffer's pixels.

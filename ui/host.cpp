@@ -1,11 +1,11 @@
 #include "ui/host.hpp"
 
 #include <chrono>
-#include <cstdlib>
-#include <string>
 #include <condition_variable>
-#include <mutex>
+#include <cstdlib>
 #include <filesystem>
+#include <mutex>
+#include <string>
 #include <stdexcept>
 
 #include <glad/gl.h>

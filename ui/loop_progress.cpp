@@ -51,6 +51,10 @@ double reported_seconds(const std::string& stage, const nlohmann::json& timing) 
   return it == key.end() ? -1 : number_or(timing, it->second.c_str(), -1);
 }
 
+// The stage a report names: the pipeline's, else (a studio step's own work, such as the automatic
+// guess) its phase.
+const std::string& named_stage(const ProgressInfo& p) { return p.stage.empty() ? p.phase : p.stage; }
+
 }  // namespace
 
 std::vector<StageWeight> stage_weights(const std::vector<std::string>& stages, const nlohmann::json& report) {
@@ -78,9 +82,7 @@ LoopProgress::LoopProgress(std::vector<StageWeight> stages) : stages_(std::move(
 std::string LoopProgress::stage() const { return cursor_ >= 0 ? stages_[static_cast<size_t>(cursor_)].stage : ""; }
 
 int LoopProgress::stage_of(const ProgressInfo& p) const {
-  // The pipeline names the stage of each report; a report from outside it (a studio step's own
-  // work, such as the automatic guess) names it by its phase.
-  const std::string& name = p.stage.empty() ? p.phase : p.stage;
+  const std::string& name = named_stage(p);
   for (int i = std::max(0, cursor_); i < static_cast<int>(stages_.size()); ++i)
     if (stages_[static_cast<size_t>(i)].stage == name) return i;
   return cursor_;
@@ -89,7 +91,7 @@ int LoopProgress::stage_of(const ProgressInfo& p) const {
 double LoopProgress::own_fraction(const ProgressInfo& p) const {
   // These stages report a fraction of their own work; the others report shares of the whole run.
   const std::string cur = stage();
-  const bool own = (p.stage.empty() ? p.phase : p.stage) == cur &&
+  const bool own = named_stage(p) == cur &&
                    (cur == "silhouettes" || cur == "sfs" || cur == "fit" || cur == "skin");
   return own ? std::clamp(p.fraction, 0.0, 1.0) : -1;
 }

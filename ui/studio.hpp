@@ -245,7 +245,9 @@ class Studio {
   void confirm_discard_masks(const std::string& what, std::function<void()> then);
   /// After an open: the question whether to restore the edits keep_unsaved_masks() left.
   void offer_kept_masks();
-  void restore_kept_masks(const std::filesystem::path& dir);
+  void restore_kept_masks(const std::vector<std::pair<int, int>>& kept);  // (camera, frame)
+  std::filesystem::path kept_masks_dir() const;
+  std::filesystem::path kept_mask_path(int c, int t) const;
   void render_model_silhouette(ImageViewState& v);
   void composite(ImageViewState& v, unsigned image_tex, unsigned mask_tex, const std::string& mask_key);
   // viewport3d.cpp

@@ -123,17 +123,20 @@ void Studio::confirm_discard_masks(const std::string& what, std::function<void()
       });
 }
 
+fs::path Studio::kept_masks_dir() const { return project_->root / "recovery"; }
+
+// A kept edit of camera c's frame t: recovery/ + the mask's own path in the capture.
+fs::path Studio::kept_mask_path(int c, int t) const {
+  return kept_masks_dir() / cap_->mask_path(c, t).lexically_relative(cap_->root);
+}
+
 int Studio::keep_unsaved_masks() {
   if (!project_ || !cap_) return 0;
-  const fs::path dir = project_->root / "recovery" / "masks";
   int kept = 0;
   for (const auto& [key, e] : mask_.edits) {
     if (!e.dirty()) continue;
-    const auto [c, t] = key;
-    char name[32];
-    std::snprintf(name, sizeof name, "%04d.png", t);
     try {
-      pipeline::write_png_atomic(dir / cap_->cameras[static_cast<size_t>(c)].name / name, e.mask());
+      pipeline::write_png_atomic(kept_mask_path(key.first, key.second), e.mask());
       ++kept;
     } catch (const std::exception& ex) {
       std::fprintf(stderr, "studio: cannot keep an unsaved mask edit: %s\n", ex.what());
@@ -141,51 +144,44 @@ int Studio::keep_unsaved_masks() {
   }
   if (kept > 0)
     std::fprintf(stderr, "studio: %d unsaved mask edit(s) kept in %s; opening the project again offers them back\n", kept,
-                 dir.c_str());
+                 kept_masks_dir().c_str());
   return kept;
 }
 
 void Studio::offer_kept_masks() {
-  const fs::path dir = project_->root / "recovery" / "masks";
-  int n = 0;
-  std::error_code ec;
-  if (fs::is_directory(dir, ec))
-    for (const auto& e : fs::recursive_directory_iterator(dir, ec)) n += e.is_regular_file() && e.path().extension() == ".png";
-  if (n == 0) return;
+  std::vector<std::pair<int, int>> kept;  // (camera, frame)
+  for (int c = 0; c < static_cast<int>(cap_->cameras.size()); ++c)
+    for (int t = 0; t < static_cast<int>(cap_->frames.size()); ++t)
+      if (std::error_code ec; fs::is_regular_file(kept_mask_path(c, t), ec)) kept.emplace_back(c, t);
+  if (kept.empty()) return;
+  const int n = static_cast<int>(kept.size());
   ask(std::to_string(n) + " edited mask(s) were not saved when the studio was stopped last time. Restore them? They come "
       "back unsaved, to review and save; No discards them.",
-      "Restore the edits", [this, dir] { restore_kept_masks(dir); },
-      [this, dir, n] {
-        std::error_code e2;
-        fs::remove_all(dir.parent_path(), e2);
+      "Restore the edits", [this, kept] { restore_kept_masks(kept); },
+      [this, n] {
+        std::error_code ec;
+        fs::remove_all(kept_masks_dir(), ec);
         message("discarded " + std::to_string(n) + " kept mask edit(s)");
       });
 }
 
-void Studio::restore_kept_masks(const fs::path& dir) {
+void Studio::restore_kept_masks(const std::vector<std::pair<int, int>>& kept) {
   int restored = 0;
-  for (size_t c = 0; c < cap_->cameras.size(); ++c) {
-    const fs::path cam_dir = dir / cap_->cameras[c].name;
-    std::error_code ec;
-    if (!fs::is_directory(cam_dir, ec)) continue;
-    for (const auto& f : fs::directory_iterator(cam_dir, ec)) {
-      const std::string stem = f.path().stem().string();
-      const int t = std::atoi(stem.c_str());
-      if (f.path().extension() != ".png" || t < 0 || t >= static_cast<int>(cap_->frames.size())) continue;
-      try {
-        const cv::Mat kept = cv::imread(f.path().string(), cv::IMREAD_GRAYSCALE);
-        MaskEditor e(silhouette::camera_mask(*cap_, static_cast<int>(c), t));
-        if (kept.empty() || kept.size() != e.mask().size()) throw std::runtime_error(f.path().string() + ": unreadable or of another size");
-        e.replace(kept);
-        mask_.edits[std::make_pair(static_cast<int>(c), t)] = std::move(e);
-        ++restored;
-      } catch (const std::exception& ex) {
-        message(std::string("a kept mask edit was not restored: ") + ex.what());
-      }
+  for (const auto& [c, t] : kept) {
+    try {
+      const fs::path f = kept_mask_path(c, t);
+      const cv::Mat mask = cv::imread(f.string(), cv::IMREAD_GRAYSCALE);
+      MaskEditor e(silhouette::camera_mask(*cap_, c, t));
+      if (mask.empty() || mask.size() != e.mask().size()) throw std::runtime_error(f.string() + ": unreadable or of another size");
+      e.replace(mask);
+      mask_.edits[std::make_pair(c, t)] = std::move(e);
+      ++restored;
+    } catch (const std::exception& ex) {
+      message(std::string("a kept mask edit was not restored: ") + ex.what());
     }
   }
   std::error_code ec;
-  fs::remove_all(dir.parent_path(), ec);
+  fs::remove_all(kept_masks_dir(), ec);
   medial_axis_key_.clear();
   message("restored " + std::to_string(restored) + " unsaved mask edit(s): Save in the mask toolbar writes them");
 }

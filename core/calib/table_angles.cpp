@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
 
 #include "core/util/error.hpp"
 
@@ -22,15 +23,13 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 std::optional<Eigen::Matrix3d> board_rotation(const cv::Mat& image, const capture::Camera& cam, const BoardSpec& board) {
   const auto v = detect_board(image, board);
   if (!v) return std::nullopt;
-  cv::Mat K(3, 3, CV_64F), dist, rvec, tvec, R;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) K.at<double>(r, c) = cam.K(r, c);
+  cv::Mat K, dist, rvec, tvec, R;
+  cv::eigen2cv(cam.K, K);
   if (!cam.distortion.empty()) dist = cv::Mat(cam.distortion, true).reshape(1, 1);
   cv::solvePnP(v->object, v->image, K, dist, rvec, tvec);
   cv::Rodrigues(rvec, R);
   Eigen::Matrix3d out;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) out(r, c) = R.at<double>(r, c);
+  cv::cv2eigen(R, out);
   return out;
 }
 

@@ -155,6 +155,8 @@ void RunState::stage(const std::string& name, const std::function<void()>& load,
     if (!why.empty()) {
       report["warnings"].push_back("stage " + name + ": its saved output cannot be read (" + why + "); computed again");
       reuse = false;
+    } else {
+      log.mark_reused(name);
     }
   }
   if (!reuse) {

@@ -1,6 +1,5 @@
 #include "core/pipeline/stage_log.hpp"
 
-#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 
@@ -35,17 +34,15 @@ StageLog::StageLog(std::filesystem::path file, bool reuse, std::set<std::string>
   }
 }
 
-bool StageLog::fresh(const std::string& stage, const std::string& key, const std::vector<std::filesystem::path>& outputs) {
+bool StageLog::fresh(const std::string& stage, const std::string& key, const std::vector<std::filesystem::path>& outputs) const {
   if (!reuse_ || force_.count(stage) || recorded_key(j_, stage) != key) return false;
   for (const auto& p : outputs)
     if (!std::filesystem::exists(p)) return false;
-  reused_.push_back(stage);
   return true;
 }
 
 void StageLog::done(const std::string& stage, const std::string& key) {
   j_[stage] = key;
-  reused_.erase(std::remove(reused_.begin(), reused_.end(), stage), reused_.end());  // its output was unreadable
   ran_.push_back(stage);
   write_json_atomic(file_, j_);
 }

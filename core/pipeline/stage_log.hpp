@@ -24,8 +24,10 @@ class StageLog {
  public:
   /// reuse false: nothing is reused (every stage runs), the keys are still recorded.
   StageLog(std::filesystem::path file, bool reuse, std::set<std::string> force = {});
-  /// Whether the stage's recorded key is `key` and every output exists (records it as reused).
-  bool fresh(const std::string& stage, const std::string& key, const std::vector<std::filesystem::path>& outputs);
+  /// Whether the stage's recorded key is `key` and every output exists.
+  bool fresh(const std::string& stage, const std::string& key, const std::vector<std::filesystem::path>& outputs) const;
+  /// Records a fresh stage as reused (once its outputs were read).
+  void mark_reused(const std::string& stage) { reused_.push_back(stage); }
   /// Records a stage as run with this key (written at once, so a cancelled run keeps it).
   void done(const std::string& stage, const std::string& key);
   const std::vector<std::string>& reused() const { return reused_; }
