@@ -5,7 +5,7 @@
 // redraws only the rectangle where ImGui's draw lists changed since the last one. A draw list is
 // compared by a hash of its vertices, indices and commands; a texture whose pixels change under
 // the same id (a camera view re-rendered, an image uploaded) is announced by
-// mark_textures_changed() and makes the whole frame redraw.
+// mark_texture_changed(id), and the frame redraws where that texture is drawn.
 #include <cstdint>
 #include <vector>
 
@@ -13,10 +13,10 @@ struct ImDrawData;
 
 namespace tt::ui {
 
-/// Some texture that ImGui draws changed its pixels: the next frame redraws everything.
+/// The GL texture `id` changed its pixels: the next frame redraws where ImGui draws it.
+void mark_texture_changed(unsigned id);
+/// Some texture changed in a way not tied to one id: the next frame redraws everything.
 void mark_textures_changed();
-/// How many times mark_textures_changed() was called.
-uint64_t texture_changes();
 
 /// A pixel rectangle of the framebuffer, in ImGui's display coordinates; empty when x1 <= x0.
 struct DamageRect {
@@ -28,7 +28,8 @@ class DamageTracker {
  public:
   /// The rectangle this frame must redraw: the union of the old and new bounds of every draw
   /// list that changed; the whole display on the first frame, after a resize, a change in the
-  /// number of draw lists, a texture change or a draw callback; empty when nothing changed.
+  /// number of draw lists, mark_textures_changed() or a draw callback; empty when nothing
+  /// changed. A texture marked changed adds the rectangles where this frame draws it.
   DamageRect update(const ImDrawData& d);
   /// Restricts every draw command of `d` to `r` (the OpenGL backend skips commands whose clip
   /// rectangle ends up empty), so rendering `d` touches only `r`.
@@ -45,7 +46,7 @@ class DamageTracker {
   };
   std::vector<ListSig> lists_;
   float w_ = -1, h_ = -1;
-  uint64_t textures_ = 0;
+  uint64_t textures_ = 0;  // the texture change counter at the last update
   double last_share_ = 1;
 };
 

@@ -23,7 +23,7 @@ class GlTexture {
 
  private:
   unsigned id_ = 0;
-  int w_ = 0, h_ = 0;
+  int w_ = 0, h_ = 0, channels_ = 0;
 };
 
 }  // namespace tt::ui

@@ -11,6 +11,7 @@
 
 #include "core/pipeline/evaluate.hpp"
 #include "core/silhouette/medial_axis.hpp"
+#include "core/track/raster.hpp"
 #include "ui/damage.hpp"
 #include "ui/studio.hpp"
 
@@ -27,8 +28,11 @@ void legend_toggle(const char* label, bool* v, const std::array<float, 3>& c) {
 }
 }  // namespace
 
+// The model's silhouette in a view at the current frame and pose, by the CPU rasteriser (2 ms
+// where the software GL of a headless machine took 20-55 ms per view with its read-back while a
+// job used both cores). Every triangle is drawn, so the mesh need not be closed.
 void Studio::render_model_silhouette(ImageViewState& v) {
-  if (!display_mesh_ || !model_) {
+  if (!display_mesh_ || !model_ || posed_vertices_.empty()) {
     v.model_mask.release();
     v.silhouette_key.clear();
     return;
@@ -36,23 +40,30 @@ void Studio::render_model_silhouette(ImageViewState& v) {
   const std::string key = std::to_string(posed_version_) + "/" + display_mesh_key_ + "/" + std::to_string(frame_);
   if (key == v.silhouette_key) return;
   const auto& cam = cap_->cameras[static_cast<size_t>(v.camera)];
-  if (!v.model_fb || v.model_fb->width() != cam.width || v.model_fb->height() != cam.height)
-    v.model_fb = std::make_unique<render::Framebuffer>(cam.width, cam.height, 0);
-  v.model_fb->clear();
-  renderer_->draw(*display_mesh_, cam, cap_->camera_from_table(v.camera, frame_), render::ShadeMode::kSilhouette);
-  v.model_mask = v.model_fb->read_mask();
+  const geometry::Mesh& base = model_->skinned ? model_->skinned->rest : model_->rigid;
+  track::ProjectedMesh projected;
+  track::project_vertices(capture::Projector(cam, cap_->camera_from_table(v.camera, frame_)), posed_vertices_, projected);
+  track::MaskBuffer out;
+  track::rasterise_silhouette(projected, base.triangles, cam.width, cam.height, false, out);
+  v.model_mask = out.mask;
+  // A new texture rather than new pixels in the old one, which the last frame may still be
+  // drawing from (a software GL waits for that frame to finish).
+  v.model_texture = GlTexture(v.model_mask);
   v.silhouette_key = key;
 }
 
-void Studio::composite(ImageViewState& v, unsigned image_tex, unsigned mask_tex, const std::string& mask_key) {
-  const auto& cam = cap_->cameras[static_cast<size_t>(v.camera)];
-  const bool has_model = !v.model_mask.empty();
+// The overlay is drawn at the size the image is shown at (at most the camera's): a software GL
+// spends most of a frame's fill on it otherwise, and the view shows it no finer.
+void Studio::composite(ImageViewState& v, unsigned image_tex, unsigned mask_tex, const std::string& mask_key, int width,
+                       int height) {
+  const bool has_model = !v.model_mask.empty() && v.model_texture;
   const std::string key = std::to_string(frame_) + "/" + std::to_string(image_tex) + "/" + mask_key + "/" + v.silhouette_key + "/" +
+                          std::to_string(width) + "x" + std::to_string(height) + "/" +
                           std::to_string(has_model) + std::to_string(v.overlay.both) + std::to_string(v.overlay.missing) +
                           std::to_string(v.overlay.excess) + std::to_string(v.overlay.alpha);
   if (key == v.composite_key && v.composite_fb) return;
-  if (!v.composite_fb || v.composite_fb->width() != cam.width || v.composite_fb->height() != cam.height)
-    v.composite_fb = std::make_unique<render::Framebuffer>(cam.width, cam.height, 0);
+  if (!v.composite_fb || v.composite_fb->width() != width || v.composite_fb->height() != height)
+    v.composite_fb = std::make_unique<render::Framebuffer>(width, height, 0);
   v.composite_fb->bind();
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_BLEND);
@@ -64,9 +75,9 @@ void Studio::composite(ImageViewState& v, unsigned image_tex, unsigned mask_tex,
   };
   bind(0, image_tex, "u_image");
   bind(1, mask_tex, "u_mask");
-  bind(2, has_model ? v.model_fb->color_texture() : 0, "u_model");
+  bind(2, has_model ? v.model_texture.id() : 0, "u_model");
   const auto u = [&](const char* n) { return glGetUniformLocation(overlay_program_, n); };
-  glUniform2f(u("u_size"), static_cast<float>(cam.width), static_cast<float>(cam.height));
+  glUniform2f(u("u_size"), static_cast<float>(width), static_cast<float>(height));
   glUniform1i(u("u_has_image"), image_tex != 0);
   glUniform1i(u("u_has_mask"), mask_tex != 0);
   glUniform1i(u("u_has_model"), has_model);
@@ -82,7 +93,7 @@ void Studio::composite(ImageViewState& v, unsigned image_tex, unsigned mask_tex,
   glUseProgram(0);
   glActiveTexture(GL_TEXTURE0);
   v.composite_key = key;
-  mark_textures_changed();
+  mark_texture_changed(v.composite_fb->color_texture());
 }
 
 void Studio::draw_image_view(ImageViewState& v, float w, float h) {
@@ -91,8 +102,8 @@ void Studio::draw_image_view(ImageViewState& v, float w, float h) {
   const bool has_masks = cap_->has_masks(v.camera);
   const ImageCache::Entry* cached = has_masks ? cache_.get(v.camera, frame_, ImageKind::kMask) : nullptr;
   const ViewMask mask = view_mask(v, cached);  // a pending edit wins over the file
-  v.shown = img && (!has_masks || mask.texture);
   render_model_silhouette(v);
+  v.shown = img && (!has_masks || mask.texture);
   // XOR of the input and model silhouettes over the image (Eq. 4's per-image term), and Jaccard.
   const std::string xor_key = v.silhouette_key + "/" + std::to_string(frame_) + "/" + mask.key;
   if (xor_key != v.xor_key) {
@@ -142,7 +153,8 @@ void Studio::draw_image_view(ImageViewState& v, float w, float h) {
   dl->PushClipRect(p0, ImVec2(p0.x + cw, p0.y + ch), true);
   dl->AddRectFilled(p0, ImVec2(p0.x + cw, p0.y + ch), IM_COL32(20, 20, 22, 255));
   if (img && img->texture) {
-    composite(v, img->texture.id(), mask.texture, mask.key);
+    const auto shown_px = [&](int n) { return std::clamp(static_cast<int>(std::ceil(n * scale)), 16, std::max(16, n)); };
+    composite(v, img->texture.id(), mask.texture, mask.key, shown_px(cam.width), shown_px(cam.height));
     const Eigen::Vector2d a = to_screen(Eigen::Vector2d(-0.5, -0.5));
     const Eigen::Vector2d b = to_screen(Eigen::Vector2d(cam.width - 0.5, cam.height - 0.5));
     dl->AddImage(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(v.composite_fb->color_texture())), iv(a), iv(b));

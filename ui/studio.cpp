@@ -436,6 +436,7 @@ Eigen::Matrix4d Studio::world_from_table(int t) const {
 void Studio::update_posed_mesh() {
   if (!model_) {
     display_mesh_.reset();
+    posed_vertices_.clear();
     return;
   }
   rebuild_display_mesh();
@@ -447,6 +448,7 @@ void Studio::update_posed_mesh() {
   posed_key_ = key;
   const geometry::Mesh posed = body::pose_mesh(*model_->skinned, theta);
   display_mesh_->update_positions(posed.vertices, &posed.normals);
+  posed_vertices_ = posed.vertices;
   ++posed_version_;
 }
 
@@ -531,6 +533,11 @@ bool Studio::frame(cv::Mat* capture_out) {
     profile_sums_[2] += ms(t_pump, t_pose);
     profile_sums_[3] += ms(t_pose, t_draw);
     profile_sums_[4] += ms(t_draw, t_end);
+    const double total = ms(t0, t_end) - 1000 * host_.last_wait_s();
+    if (total > 40)
+      std::fprintf(stderr, "studio slow frame %zu: %.1f ms: begin %.1f upload %.1f pose %.1f views %.1f render %.1f\n",
+                   frame_times_.size(), total, ms(t0, t_begin) - 1000 * host_.last_wait_s(), ms(t_begin, t_pump),
+                   ms(t_pump, t_pose), ms(t_pose, t_draw), ms(t_draw, t_end));
     if (++profile_frames_ % 30 == 0) {
       std::fprintf(stderr, "studio profile (ms/frame over 30): begin %.1f upload %.1f pose %.1f views %.1f render %.1f\n",
                    profile_sums_[0] / 30, profile_sums_[1] / 30, profile_sums_[2] / 30, profile_sums_[3] / 30,

@@ -188,8 +188,9 @@ class Studio {
     double zoom = 1.0;
     Eigen::Vector2d center = Eigen::Vector2d(-1, -1);  // image pixel at the view's centre
     OverlayToggles overlay;
-    std::unique_ptr<render::Framebuffer> model_fb, composite_fb;
-    cv::Mat model_mask;
+    std::unique_ptr<render::Framebuffer> composite_fb;
+    cv::Mat model_mask;          // the model's silhouette shown (CPU rasteriser), 0/255
+    GlTexture model_texture;     // the same, for the overlay shader
     std::string composite_key, silhouette_key, xor_key;
     double xor_pct = -1, jaccard = -1;
     bool shown = false;
@@ -249,7 +250,7 @@ class Studio {
   std::filesystem::path kept_masks_dir() const;
   std::filesystem::path kept_mask_path(int c, int t) const;
   void render_model_silhouette(ImageViewState& v);
-  void composite(ImageViewState& v, unsigned image_tex, unsigned mask_tex, const std::string& mask_key);
+  void composite(ImageViewState& v, unsigned image_tex, unsigned mask_tex, const std::string& mask_key, int width, int height);
   // viewport3d.cpp
   void draw_viewport(float w, float h);
   void render_viewport(int w, int h);
@@ -320,6 +321,7 @@ class Studio {
   std::unique_ptr<render::CameraRenderer> renderer_;
   unsigned overlay_program_ = 0, empty_vao_ = 0;
   std::unique_ptr<render::GpuMesh> display_mesh_;
+  std::vector<geometry::Vec3f> posed_vertices_;  // display_mesh_'s positions, for the views' silhouettes
   std::unique_ptr<render::Texture> model_texture_;
   std::string display_mesh_key_, posed_key_;
   Shading display_colours_ = Shading::kShaded;  // the false colours the display mesh carries

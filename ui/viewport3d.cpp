@@ -38,6 +38,7 @@ void Studio::rebuild_display_mesh() {
   else if (distance) key.append("/d").append(gt_distance_key_);
   else key.append("/s");
   if (key == display_mesh_key_ && display_mesh_) return;
+  posed_vertices_ = base.vertices;
   geometry::Mesh m = base;
   if (weights) {
     m.colors.resize(m.vertices.size());
@@ -92,7 +93,7 @@ void Studio::render_viewport(int w, int h) {
                 posed_version_, frame_, static_cast<int>(shading_), static_cast<const void*>(display_mesh_.get()));
   if (viewport_key_ == key) return;
   viewport_key_ = key;
-  mark_textures_changed();
+  mark_texture_changed(viewport_fb_->color_texture());
   viewport_fb_->clear(0.16f, 0.17f, 0.19f, 1.f);
   if (display_mesh_) {
     const bool tex = shading_ == Shading::kTextured && model_texture_ && model_ &&

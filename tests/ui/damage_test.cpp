@@ -67,6 +67,37 @@ TEST(Damage, RedrawsOnlyTheWindowThatChanged) {
   EXPECT_EQ(frame("a", "b changed").x1, 640);
 }
 
+// A texture whose pixels changed under the same id: where it is drawn, nothing else.
+TEST(Damage, ATextureChangeRedrawsWhereItIsDrawn) {
+  auto host = tt::ui::create_headless_host(640, 400);
+  DamageTracker damage;
+  const unsigned tex = 4242;  // never bound: update() only reads the draw lists
+  const auto frame = [&] {
+    host->begin_frame();
+    two_windows("a", "b");
+    ImGui::SetNextWindowPos(ImVec2(100, 250));
+    ImGui::SetNextWindowSize(ImVec2(200, 120));
+    ImGui::Begin("image", nullptr, ImGuiWindowFlags_NoDecoration);
+    ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(tex)), ImVec2(64, 48));
+    ImGui::End();
+    ImGui::Render();
+    return damage.update(*ImGui::GetDrawData());
+  };
+  for (int i = 0; i < 4; ++i) frame();
+  ASSERT_TRUE(frame().empty());
+  tt::ui::mark_texture_changed(tex + 1);  // a texture this frame does not draw
+  EXPECT_TRUE(frame().empty());
+  tt::ui::mark_texture_changed(tex);
+  const DamageRect d = frame();
+  ASSERT_FALSE(d.empty());
+  // The image's 64 x 48 pixels inside the window's padding, and a pixel of rounding around them.
+  EXPECT_GE(d.x0, 100);
+  EXPECT_GE(d.y0, 250);
+  EXPECT_LE(d.x1 - d.x0, 64 + 4);
+  EXPECT_LE(d.y1 - d.y0, 48 + 4);
+  EXPECT_TRUE(frame().empty());
+}
+
 // Clipping a command to the damage keeps exactly the pixels of its own scissor inside the damage,
 // with the backend's truncation of fractional clip rectangles (GL rows counted from the bottom).
 TEST(Damage, ClipKeepsTheBackendsPixelsInsideTheRectangle) {
