@@ -1,17 +1,91 @@
 #include "core/export/mesh_export.hpp"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <random>
 #include <string>
+#include <vector>
 
 #include <assimp/Exporter.hpp>
+#include <assimp/IOStream.hpp>
+#include <assimp/IOSystem.hpp>
 #include <assimp/material.h>
 #include <assimp/scene.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/util/error.hpp"
+#include "core/util/file_io.hpp"
 
 namespace tt::export_ {
+
+namespace {
+
+// Assimp's exporters ignore the results of their writes, so a full disk left a cut file and a
+// success. These streams keep the first failed write or close in *first_error (an exporter may
+// close a stream by deleting it); the export is then an error.
+class CheckedStream final : public Assimp::IOStream {
+ public:
+  CheckedStream(FILE* f, std::string path, std::string* first_error) : f_(f), path_(std::move(path)), first_(first_error) {}
+  ~CheckedStream() override { close(); }
+  size_t Read(void* buf, size_t size, size_t count) override { return std::fread(buf, size, count, f_); }
+  size_t Write(const void* buf, size_t size, size_t count) override {
+    const size_t n = std::fwrite(buf, size, count, f_);
+    if (n != count) fail();
+    return n;
+  }
+  aiReturn Seek(size_t offset, aiOrigin origin) override {
+    const int whence = origin == aiOrigin_SET ? SEEK_SET : origin == aiOrigin_CUR ? SEEK_CUR : SEEK_END;
+    return std::fseek(f_, static_cast<long>(offset), whence) == 0 ? aiReturn_SUCCESS : aiReturn_FAILURE;
+  }
+  size_t Tell() const override { return static_cast<size_t>(std::ftell(f_)); }
+  size_t FileSize() const override {
+    const long at = std::ftell(f_);
+    std::fseek(f_, 0, SEEK_END);
+    const long end = std::ftell(f_);
+    std::fseek(f_, at, SEEK_SET);
+    return static_cast<size_t>(end);
+  }
+  void Flush() override {
+    if (std::fflush(f_) != 0) fail();
+  }
+  void close() {
+    if (f_ && std::fclose(f_) != 0) fail();
+    f_ = nullptr;
+  }
+
+ private:
+  void fail() {
+    if (first_->empty()) *first_ = path_ + ": writing failed (" + std::strerror(errno ? errno : EIO) + "; is the disk full?)";
+  }
+  FILE* f_;
+  std::string path_;
+  std::string* first_;
+};
+
+// Plain files through CheckedStream; the first failure of any of them is kept in *error.
+class CheckedIo final : public Assimp::IOSystem {
+ public:
+  explicit CheckedIo(std::string* error) : error_(error) {}
+  bool Exists(const char* file) const override { return fs::exists(file); }
+  char getOsSeparator() const override { return '/'; }
+  Assimp::IOStream* Open(const char* file, const char* mode) override {
+    errno = 0;
+    FILE* f = std::fopen(file, mode);
+    if (!f) note(std::string(file) + ": cannot write (" + std::strerror(errno ? errno : EACCES) + ")");
+    return f ? new CheckedStream(f, file, error_) : nullptr;
+  }
+  void Close(Assimp::IOStream* s) override { delete s; }
+
+ private:
+  void note(const std::string& e) {
+    if (error_->empty()) *error_ = e;
+  }
+  std::string* error_;
+};
+
+}  // namespace
 
 void export_mesh(const geometry::Mesh& mesh, const fs::path& path, const cv::Mat& texture_bgr, const MeshExportOptions& opt) {
   std::string ext = path.extension().string();
@@ -99,11 +173,25 @@ void export_mesh(const geometry::Mesh& mesh, const fs::path& path, const cv::Mat
     }
   } tmp_guard{tmp};
   Assimp::Exporter exporter;
+  std::string write_error;
+  exporter.SetIOHandler(new CheckedIo(&write_error));  // the exporter owns it
   const fs::path out = tmp / path.filename();
-  if (exporter.Export(scene, format, out.string()) != AI_SUCCESS)
-    throw std::runtime_error("mesh export: assimp failed to write " + path.string() + ": " + exporter.GetErrorString());
-  if (textured && !cv::imwrite((tmp / (stem + ".png")).string(), texture_bgr))
-    throw std::runtime_error("mesh export: could not write the texture " + (tmp / (stem + ".png")).string());
+  const aiReturn r = exporter.Export(scene, format, out.string());
+  const auto named_as_target = [&](std::string e) {  // the temporary folder is not the user's
+    for (size_t at; (at = e.find(tmp.string())) != std::string::npos;) e.replace(at, tmp.string().size(), dir.string());
+    return e;
+  };
+  if (!write_error.empty()) input_error(named_as_target(write_error));
+  if (r != AI_SUCCESS) throw std::runtime_error("mesh export: assimp failed to write " + path.string() + ": " + exporter.GetErrorString());
+  if (textured) {
+    std::vector<uchar> png;
+    if (!cv::imencode(".png", texture_bgr, png)) throw std::runtime_error("mesh export: could not encode the texture");
+    try {
+      write_file_atomic(tmp / (stem + ".png"), std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+    } catch (const InputError& e) {
+      input_error(named_as_target(e.what()));
+    }
+  }
   for (const auto& e : fs::directory_iterator(tmp)) fs::rename(e.path(), dir / e.path().filename());
 }
 

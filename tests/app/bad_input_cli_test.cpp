@@ -21,6 +21,18 @@ namespace fs = std::filesystem;
 using tt::test::CliRun;
 CliRun run(const std::string& args) { return tt::test::run_cli(args); }
 
+// A shell command line, its stdout and stderr together.
+CliRun run_in_shell(const std::string& script) {
+  CliRun r;
+  FILE* p = popen(("sh -c \"" + script + "\" 2>&1").c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  for (size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
 constexpr int kFrames = 6;
 
 // The tiny capture every test copies: 6 frames of 60 degrees, 240x180, cameras L, R, H.
@@ -195,4 +207,49 @@ TEST(BadInputCli, ASubjectCutByTheTopBorderIsAWarningNamingTheCamera) {
   std::printf("cut by L's top border: held-out Jaccard %.3f, quality %s, camera means %s, worst views %s\n",
               rep["heldout_jaccard"]["refined"].get<double>(), rep["quality"].get<std::string>().c_str(),
               rep["quality_gate"]["camera_mean"].dump().c_str(), rep["quality_gate"]["worst_views"].dump().c_str());
+}
+
+// A full disk, as every writer meets it: the shell caps the size of any file the command writes
+// (`ulimit -f`, 512-byte blocks; SIGXFSZ ignored, so a write past the cap fails with EFBIG
+// instead of killing the process). Each command must stop with exit 2 and one line naming the
+// file, whichever write fails first: no crash, no internal error, no cut file left as a success
+// (assimp's OBJ and PLY writers used to ignore their write errors).
+TEST(BadInputCli, AFullDiskStopsEveryWriterWithOneLineNamingTheFile) {
+  tt::test::TempDir dir;
+  const fs::path done = dir / "done";  // a finished project to export from
+  const CliRun made = run("reconstruct " + tiny_capture().string() + " --out " + done.string() +
+                          " --iterations 1 --voxel-mm 12 --fit-cycles 1 --no-texture --quiet");
+  ASSERT_EQ(made.status, 0) << made.out;
+  const fs::path cap = dir / "cap", proj = dir / "proj";
+  struct Case {
+    std::string what, args;
+    fs::path out;
+  };
+  const std::vector<Case> cases = {
+      {"synth", "synth --out " + cap.string() + " --frames 6 --step 60 --size 240x180 --quiet", cap},
+      {"reconstruct", "reconstruct " + tiny_capture().string() + " --out " + proj.string() +
+                          " --iterations 1 --voxel-mm 12 --fit-cycles 1 --no-texture --quiet", proj},
+      {"hull", "hull " + tiny_capture().string() + " --out " + (dir / "hull.ply").string() + " --voxel-mm 12", dir / "hull.ply"},
+      {"export glb", "export " + done.string() + " --no-texture --quiet --out " + (dir / "m.glb").string(), dir / "m.glb"},
+      {"export obj", "export " + done.string() + " --no-texture --quiet --out " + (dir / "m.obj").string(), dir / "m.obj"},
+      {"export ply", "export " + done.string() + " --no-texture --quiet --out " + (dir / "m.ply").string(), dir / "m.ply"},
+  };
+  for (const Case& c : cases) {
+    for (int blocks : {2, 1000}) {
+      SCOPED_TRACE(c.what + " with files capped at " + std::to_string(blocks * 512) + " bytes");
+      const CliRun r = run_in_shell("trap '' XFSZ; ulimit -f " + std::to_string(blocks) + "; " + std::string(TT_TURNTABLE_EXE) +
+                                    " " + c.args);
+      EXPECT_EQ(r.status, 2) << r.out;
+      EXPECT_NE(r.out.find("is the disk full?"), std::string::npos) << r.out;
+      EXPECT_EQ(r.out.find("internal error"), std::string::npos) << r.out;
+      if (c.out.has_extension()) {
+        EXPECT_FALSE(fs::exists(c.out)) << "a cut file under the final name";
+      }
+      const size_t e = r.out.rfind("error: ");
+      std::printf("%s, files capped at %d bytes: %s", c.what.c_str(), blocks * 512,
+                  e == std::string::npos ? "(no error line)\n" : r.out.substr(e).c_str());
+      std::error_code ec;
+      fs::remove_all(c.out, ec);
+    }
+  }
 }
