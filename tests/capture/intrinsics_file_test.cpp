@@ -68,3 +68,28 @@ TEST(IntrinsicsFile, MissingOrMalformedFilesAreNamed) {
     EXPECT_NE(std::string(e.what()).find("no \"camera_matrix\" matrix"), std::string::npos) << e.what();
   }
 }
+
+// Brackets that do not balance are refused before OpenCV's YAML parser sees them (it ran for
+// minutes on such fuzz findings); brackets in quoted strings, in comments or inside a plain
+// scalar after a quote character do not count.
+TEST(IntrinsicsFile, UnbalancedBracketsAreRefusedBeforeOpenCvParses) {
+  TempDir d;
+  std::filesystem::create_directories(d / "calib");
+  write_manifest(d, R"("intrinsics": "calib/L.yml")");
+  std::ofstream(d / "calib/L.yml") << kYaml << "note: \"a [ in a string {\"\n# a comment ] }\nowner: O'Brien [lab\n"
+                                   << "tag: 'single [ quoted'\nlist: [1, [2, 3], {a: 4}]\n";
+  const Capture c = read_capture(d.path());
+  EXPECT_DOUBLE_EQ(c.cameras[0].K(0, 0), 536.1);
+  const auto refused = [&](const std::string& tail, const std::string& says) {
+    std::ofstream(d / "calib/L.yml") << kYaml << tail;
+    try {
+      read_capture(d.path());
+      ADD_FAILURE() << "read: " << tail;
+    } catch (const tt::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    }
+  };
+  refused("bad: {rows: 1, data: [0.1, 0]}}\n", "L.yml:15: '}' closes nothing");
+  refused("bad: [[[[rows: 3\n", "a '[' is never closed");
+  refused("bad: [1, 2}\n", "'}' closes nothing");
+}
