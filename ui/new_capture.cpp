@@ -77,6 +77,13 @@ SegmentPreview segment_preview(const cv::Mat& image, const std::string& backgrou
   return p;
 }
 
+// A camera's intrinsics as calibrated here or read from its file; nullopt when neither is given.
+std::optional<calib::Intrinsics> known_intrinsics(const DraftCamera& c) {
+  if (c.calibrated) return c.calibrated->camera;
+  if (!c.intrinsics.empty()) return calib::read_intrinsics(c.intrinsics);
+  return std::nullopt;
+}
+
 bool set_camera_field(DraftCamera& c, const std::string& f, const std::string& v) {
   if (f == "name") c.name = v;
   else if (f == "role") {
@@ -86,6 +93,8 @@ bool set_camera_field(DraftCamera& c, const std::string& f, const std::string& v
   else if (f == "intrinsics") c.intrinsics = v;
   else if (f == "board_images") c.board_images = v;
   else if (f == "stereo") c.stereo = v;
+  else if (f == "stereo_images") c.stereo_images = v;
+  else if (f == "stereo_first_images") c.stereo_first_images = v;
   else if (f == "background") c.background = v;
   else if (f == "offset") return parse_int(v, c.offset);
   else return false;
@@ -191,15 +200,29 @@ void NewCaptureDraft::calibrate_intrinsics(size_t camera, const JobContext& ctx)
 
 void NewCaptureDraft::calibrate_turntable(const JobContext& ctx) {
   if (turntable_images.empty()) input_error("turntable: give a folder of pictures of the board lying on the table");
-  calib::Intrinsics in;
   const DraftCamera& c = cameras.at(0);
-  if (c.calibrated) in = c.calibrated->camera;
-  else if (!c.intrinsics.empty()) in = calib::read_intrinsics(c.intrinsics);
-  else input_error("turntable: camera " + c.name + " needs its intrinsics first (a file, or calibrate it from board pictures)");
+  const auto known = known_intrinsics(c);
+  if (!known) input_error("turntable: camera " + c.name + " needs its intrinsics first (a file, or calibrate it from board pictures)");
+  const calib::Intrinsics& in = *known;
   calib::TurntableOptions opt;
   opt.board_thickness_m = board_thickness_m;
   opt.constant_step = constant_step;
   turntable_ = calib::calibrate_turntable(images_in(turntable_images), board_spec(), in, opt, ctx);
+}
+
+void NewCaptureDraft::calibrate_stereo(size_t camera, const JobContext& ctx) {
+  if (camera == 0 || camera >= cameras.size()) input_error("stereo: the first camera's pose is the rig's own");
+  DraftCamera& c = cameras[camera];
+  const DraftCamera& first = cameras[0];
+  if (c.stereo_images.empty() || c.stereo_first_images.empty())
+    input_error("stereo " + c.name + ": give its board pictures and " + first.name + "'s of the same moments");
+  const auto mine = images_in(c.stereo_images), theirs = images_in(c.stereo_first_images);
+  if (mine.size() != theirs.size())
+    input_error("stereo " + c.name + ": " + std::to_string(mine.size()) + " pictures of " + c.name + " but " + std::to_string(theirs.size()) +
+                " of " + first.name + " (they are paired in name order)");
+  const auto in_first = known_intrinsics(first), in_mine = known_intrinsics(c);
+  c.stereo_calibrated = calib::calibrate_stereo(theirs, mine, board_spec(), in_first ? &*in_first : nullptr,
+                                                in_mine ? &*in_mine : nullptr, ctx);
 }
 
 void NewCaptureDraft::assemble() {
@@ -215,13 +238,19 @@ void NewCaptureDraft::assemble() {
     calib::RigCamera r;
     r.name = c.name;
     r.role = c.holdout ? capture::CameraRole::kHoldout : capture::CameraRole::kReconstruct;
-    if (c.calibrated) r.intrinsics = c.calibrated->camera;
-    else if (!c.intrinsics.empty()) r.intrinsics = calib::read_intrinsics(c.intrinsics);
-    else input_error("camera " + c.name + ": no intrinsics (a file, or calibrate it from board pictures)");
+    // Without its own calibration, a camera has the intrinsics its stereo calibration found.
+    auto known = known_intrinsics(c);
+    if (!known && i > 0 && c.stereo_calibrated) known = c.stereo_calibrated->right;
+    if (!known) input_error("camera " + c.name + ": no intrinsics (a file, or calibrate it from board pictures)");
+    r.intrinsics = *known;
     if (r.intrinsics.size.width <= 0 && c.stream_size.width > 0) r.intrinsics.size = c.stream_size;
     if (i > 0) {
-      if (c.stereo.empty()) input_error("camera " + c.name + ": no pose from " + cameras[0].name + " (a stereo file)");
-      r.from_table_camera = calib::read_stereo_pose(c.stereo);
+      if (c.stereo_calibrated)
+        r.from_table_camera = calib::stereo_pose(c.stereo_calibrated->R, c.stereo_calibrated->T, "stereo " + c.name);
+      else if (!c.stereo.empty())
+        r.from_table_camera = calib::read_stereo_pose(c.stereo);
+      else
+        input_error("camera " + c.name + ": no pose from " + cameras[0].name + " (a stereo file, or calibrate it from board pictures)");
     }
     rc.push_back(r);
   }

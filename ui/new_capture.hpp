@@ -30,6 +30,8 @@ struct DraftCamera {
   std::string intrinsics;    // an intrinsics file; empty when calibrated here from board_images
   std::string board_images;  // a folder of board pictures of this camera
   std::string stereo;        // this camera's pose from the first one's (not for the first)
+  std::string stereo_images;        // or: board pictures of this camera ...
+  std::string stereo_first_images;  // ... and the first camera's, taken at the same moments (paired in name order)
   std::string background;    // its clean plate (optional; else the key colour is learnt)
   int offset = 0;            // stream frame k is the first camera's frame k - offset
   // results of the steps
@@ -39,6 +41,7 @@ struct DraftCamera {
   cv::Mat first_image;                             // the stream's first frame
   std::optional<calib::IntrinsicsResult> calibrated;
   std::vector<cv::Mat> board_views;                // each board picture with its detected corners
+  std::optional<calib::StereoResult> stereo_calibrated;  // its pose from the first camera, calibrated here
 };
 
 /// One camera's segmentation of the previewed frame.
@@ -75,13 +78,17 @@ class NewCaptureDraft {
   /// square, charuco, board_thickness, constant_step, every, every_s, frames, first, step_deg,
   /// sync_by_table, every_deg, angle_camera, out, segment, cameras (a count), and
   /// camera.I.FIELD for name, role (reconstruct|holdout),
-  /// stream, intrinsics, board_images, stereo, background, offset. False with *error otherwise.
+  /// stream, intrinsics, board_images, stereo, stereo_images, stereo_first_images, background,
+  /// offset. False with *error otherwise.
   bool set(const std::string& field, const std::string& value, std::string* error);
 
   // The steps (InputError for bad input).
   void inspect_streams(const JobContext& ctx);
   void calibrate_intrinsics(size_t camera, const JobContext& ctx);
   void calibrate_turntable(const JobContext& ctx);
+  /// Camera `camera`'s pose from the first camera's (a stereo calibration) from their board
+  /// pictures of the same moments, with the intrinsics known so far held fixed.
+  void calibrate_stereo(size_t camera, const JobContext& ctx);
   /// The rig from the rig file or the calibrations.
   void assemble();
   /// Reads the board in the streams (sync_by_table, every_deg): sets the cameras' offsets and the

@@ -69,6 +69,9 @@ bool NewCaptureWizard::run(const std::string& step, int arg, std::string* error)
   else if (step == "calibrate_intrinsics") {
     if (arg < 0 || arg >= static_cast<int>(draft_.cameras.size())) return fail("new capture: no camera " + std::to_string(arg));
     fn = [d, arg](const JobContext& ctx) { d->calibrate_intrinsics(static_cast<size_t>(arg), ctx); };
+  } else if (step == "calibrate_stereo") {
+    if (arg < 1 || arg >= static_cast<int>(draft_.cameras.size())) return fail("new capture: no camera " + std::to_string(arg) + " to pair with the first");
+    fn = [d, arg](const JobContext& ctx) { d->calibrate_stereo(static_cast<size_t>(arg), ctx); };
   } else if (step == "calibrate_turntable") fn = [d](const JobContext& ctx) { d->calibrate_turntable(ctx); };
   else if (step == "assemble") fn = [d](const JobContext&) { d->assemble(); };
   else if (step == "preview") fn = [d, arg](const JobContext& ctx) { d->preview(arg, ctx); };
@@ -226,6 +229,29 @@ void NewCaptureWizard::draw_calibration() {
   }
 }
 
+// A camera's pose from the first one's: a stereo file, or a stereo calibration run here on board
+// pictures both cameras took at the same moments, with its RMS, baseline and pairs.
+void NewCaptureWizard::draw_stereo(size_t i) {
+  auto& c = draft_.cameras[i];
+  const std::string& first = draft_.cameras[0].name;
+  input_text(("pose from " + first + " (stereo file)").c_str(), c.stereo);
+  input_text(("or board pictures of " + c.name + " (folder)").c_str(), c.stereo_images);
+  input_text(("and " + first + "'s of the same moments (folder)").c_str(), c.stereo_first_images);
+  ImGui::SameLine();
+  button_step("Calibrate stereo", "calibrate_stereo", static_cast<int>(i));
+  if (!c.stereo_calibrated) return;
+  const auto& r = *c.stereo_calibrated;
+  int used = 0;
+  std::string skipped;
+  for (const auto& v : r.pairs) {
+    used += v.used;
+    if (!v.used) skipped += "  " + fs::path(v.name).filename().string() + ": " + v.why;
+  }
+  ImGui::Text("stereo from %s: RMS %.3f px, baseline %.4f m, %d of %zu pairs used", first.c_str(), r.rms, r.baseline_m, used,
+              r.pairs.size());
+  if (!skipped.empty()) ImGui::TextWrapped("skipped:%s", skipped.c_str());
+}
+
 void NewCaptureWizard::draw_camera_calibration(size_t i) {
   auto& c = draft_.cameras[i];
   ImGui::PushID(static_cast<int>(i));
@@ -234,7 +260,7 @@ void NewCaptureWizard::draw_camera_calibration(size_t i) {
     input_text("or board pictures (folder)", c.board_images);
     ImGui::SameLine();
     button_step("Calibrate", "calibrate_intrinsics", static_cast<int>(i));
-    if (i > 0) input_text(("pose from " + draft_.cameras[0].name + " (stereo file)").c_str(), c.stereo);
+    if (i > 0) draw_stereo(i);
     if (c.calibrated) {
       const auto& r = *c.calibrated;
       int used = 0;

@@ -31,8 +31,8 @@ class NewCaptureWizard {
 
   /// The draft's fields (only while no step runs).
   NewCaptureDraft& draft() { return draft_; }
-  /// Starts a step on the worker: inspect, calibrate_intrinsics CAMERA, calibrate_turntable,
-  /// assemble, preview FRAME, write. False with *error while another runs or for an unknown step.
+  /// Starts a step on the worker: inspect, calibrate_intrinsics CAMERA, calibrate_stereo CAMERA,
+  /// calibrate_turntable, assemble, preview FRAME, write. False with *error while another runs or for an unknown step.
   bool run(const std::string& step, int arg, std::string* error);
   bool busy() const { return runner_.running(); }
   JobStatus status() const { return runner_.status(); }
@@ -42,6 +42,7 @@ class NewCaptureWizard {
   void draw_streams();
   void draw_calibration();
   void draw_camera_calibration(size_t i);
+  void draw_stereo(size_t i);
   void draw_turntable();
   void draw_frames();
   void draw_top_view();

@@ -47,6 +47,7 @@
 //                                  camera.0.stream, camera.1.stereo, out, ...)
 //   new_capture_page streams|calibration|frames|write
 //   new_capture_run STEP [ARG]     the wizard's buttons: inspect, calibrate_intrinsics CAMERA,
+//                                  calibrate_stereo CAMERA (its pose from camera 0's),
 //                                  calibrate_turntable, assemble, table_angles (read the board
 //                                  on the table: sync_by_table, every_deg), preview FRAME, write
 //   new_capture_wait [TIMEOUT_MS]  until the step has ended; fails with its error; prints what

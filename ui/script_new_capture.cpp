@@ -22,6 +22,9 @@ void print_results(const NewCaptureDraft& d, std::ostream& out) {
       out << "stream " << c.name << ": " << c.stream_frames << " frames, " << c.stream_size.width << "x" << c.stream_size.height << "\n";
     if (c.calibrated)
       out << "intrinsics " << c.name << ": rms " << std::fixed << std::setprecision(3) << c.calibrated->camera.rms << " px\n";
+    if (c.stereo_calibrated)
+      out << "stereo " << c.name << ": rms " << std::fixed << std::setprecision(3) << c.stereo_calibrated->rms << " px, baseline "
+          << std::setprecision(6) << c.stereo_calibrated->baseline_m << " m\n";
   }
   if (d.turntable()) out << "turntable: " << d.turntable()->frames.size() << " frames, step " << d.turntable()->step_deg << " deg\n";
   if (d.rig()) out << "rig: " << d.rig()->cameras.size() << " cameras, " << d.rig()->frames.size() << " table poses\n";

@@ -39,14 +39,18 @@ Eigen::Matrix4d read_stereo_pose(const fs::path& file) {
   } catch (const cv::Exception& e) {
     input_error(file.string() + ": R or T is not a matrix (" + e.msg + ")");
   }
-  if (R.empty() || T.empty()) input_error(file.string() + ": no \"R\" and \"T\" (the stereo calibration's relative pose)");
-  if (R.rows != 3 || R.cols != 3 || T.total() != 3) input_error(file.string() + ": R must be 3x3 and T 3 values");
+  return stereo_pose(R, T, file.string());
+}
+
+Eigen::Matrix4d stereo_pose(cv::Mat R, cv::Mat T, const std::string& where) {
+  if (R.empty() || T.empty()) input_error(where + ": no \"R\" and \"T\" (the stereo calibration's relative pose)");
+  if (R.rows != 3 || R.cols != 3 || T.total() != 3) input_error(where + ": R must be 3x3 and T 3 values");
   R.convertTo(R, CV_64F);
   T.convertTo(T, CV_64F);
   Eigen::Matrix3d Re;
   cv::cv2eigen(R, Re);
   if ((Re * Re.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-3 || Re.determinant() < 0)
-    input_error(file.string() + ": R is not a rotation");
+    input_error(where + ": R is not a rotation");
   Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
   M.topLeftCorner<3, 3>() = Re;
   for (int i = 0; i < 3; ++i) M(i, 3) = T.reshape(1, 3).at<double>(i);

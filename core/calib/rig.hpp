@@ -26,6 +26,8 @@ struct RigCamera {
 /// The right camera's pose from the left one's in a stereo file (OpenCV's R and T: x_R = R x_L + T);
 /// InputError naming the file and key.
 Eigen::Matrix4d read_stereo_pose(const fs::path& file);
+/// The same from R and T themselves (a stereo calibration's); InputError naming `where`.
+Eigen::Matrix4d stereo_pose(cv::Mat R, cv::Mat T, const std::string& where);
 
 /// The turntable file of `turntable calibrate turntable` (world_to_camera and capture.json's
 /// frames); InputError naming the file and key.

@@ -108,6 +108,48 @@ TEST(NewCapture, IntrinsicsAreCalibratedInTheWizardFromBoardPictures) {
   EXPECT_NE(bad.error.find("nowhere: not a folder"), std::string::npos) << bad.error;
 }
 
+// The second camera's pose from the first one's, calibrated in the wizard from the OpenCV stereo
+// sample's pairs (the first camera's intrinsics calibrated there too, the second's from its own
+// pictures): the baseline of `calibrate stereo` on the same pairs, and the rig takes the pose.
+TEST(NewCapture, StereoIsCalibratedInTheWizardFromBoardPicturePairs) {
+  TT_REQUIRE_SHARED("opencv_calib/right01.jpg");
+  tt::test::TempDir tmp;
+  setenv("XDG_CONFIG_HOME", (tmp / "config").c_str(), 1);
+  for (const char* side : {"left", "right"}) {
+    fs::create_directories(tmp / side);
+    for (int i : {1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14}) {
+      const std::string name = std::string(side) + (i < 10 ? "0" : "") + std::to_string(i) + ".jpg";
+      fs::copy_file(tt::test::shared_data() / "opencv_calib" / name, tmp / side / name);
+    }
+  }
+  auto host = tt::ui::create_headless_host(1280, 800);
+  tt::ui::Studio studio(*host);
+  const auto r = tt::test::run_script(studio, *host,
+                                      "new_capture\nnew_capture_page calibration\n"
+                                      "new_capture_set camera.0.board_images " + (tmp / "left").string() + "\n"
+                                      "new_capture_run calibrate_intrinsics 0\nnew_capture_wait 120000\n"
+                                      "new_capture_set camera.1.stereo_images " + (tmp / "right").string() + "\n"
+                                      "new_capture_set camera.1.stereo_first_images " + (tmp / "left").string() + "\n"
+                                      "new_capture_run calibrate_stereo 1\nnew_capture_wait 120000\nwait_frames 2\n" +
+                                          shot("calibration_stereo"));
+  ASSERT_FALSE(r.failed) << r.error << "\n" << r.out;
+  const auto at = r.out.find("stereo R: rms ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  EXPECT_LT(std::stod(r.out.substr(at + 14)), 1.0) << r.out;
+  const auto b = r.out.find("baseline ", at);
+  ASSERT_NE(b, std::string::npos) << r.out;
+  EXPECT_NEAR(std::stod(r.out.substr(b + 9)), 0.084, 0.005) << r.out;
+  // The rig takes the calibrated pose: what is still missing is the table, not R's pose.
+  const auto rig = tt::test::run_script(studio, *host, "new_capture_run assemble\nnew_capture_wait 60000\n");
+  EXPECT_TRUE(rig.failed);
+  EXPECT_NE(rig.error.find("the table:"), std::string::npos) << rig.error;
+  // Pictures that do not pair up are refused with both counts.
+  fs::remove(tmp / "right" / "right14.jpg");
+  const auto bad = tt::test::run_script(studio, *host, "new_capture_run calibrate_stereo 1\nnew_capture_wait 60000\n");
+  EXPECT_TRUE(bad.failed);
+  EXPECT_NE(bad.error.find("12 pictures of R but 13 of L"), std::string::npos) << bad.error;
+}
+
 // A board left on the turning table: "Read the board" finds that R's photos started 2 frames
 // early and keeps a frame per 12 degrees of turn, and the capture written has those frames with
 // their measured angles.
