@@ -132,6 +132,32 @@ Skeleton default_skeleton() {
   return cached;
 }
 
+std::pair<Skeleton, Eigen::VectorXd> with_arm_freedoms(const Skeleton& s, const Eigen::VectorXd& theta) {
+  struct Extra {
+    const char* bone;
+    int axis;
+  };
+  constexpr Extra kExtra[] = {{"radius_l", 2}, {"radius_r", 2}, {"clavicle_l", 0}, {"clavicle_r", 0}};
+  constexpr double kLimitDeg = 20;
+  Skeleton out = s;
+  std::vector<double> values;
+  for (int b = 0; b < s.bone_count(); ++b) {
+    const Bone& bone = s.bones[static_cast<size_t>(b)];
+    for (size_t k = 0; k < bone.dofs.size(); ++k) values.push_back(theta[s.dof_offset(b) + static_cast<int>(k)]);
+    for (const Extra& e : kExtra) {
+      const auto has = [&](const Dof& d) { return d.type == DofType::kRotation && d.axis == e.axis; };
+      if (bone.name != e.bone || std::any_of(bone.dofs.begin(), bone.dofs.end(), has)) continue;
+      Dof d;
+      d.axis = e.axis;
+      d.lo = -kLimitDeg;
+      d.hi = kLimitDeg;
+      out.bones[static_cast<size_t>(b)].dofs.push_back(d);
+      values.push_back(0.0);
+    }
+  }
+  return {out, Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()))};
+}
+
 int require_bone(const Skeleton& s, const std::string& name, const std::string& where) {
   const int i = s.bone_index(name);
   if (i < 0) input_error(where + ": no bone " + name);

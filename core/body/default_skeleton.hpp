@@ -19,6 +19,7 @@
 // upperback into thorax's, upperneck into head's; tips reach the next kept joint (back's tip is
 // the thorax joint, neck's the head joint), the radius tip is the wrist, the foot tip the toe tip.
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -34,6 +35,13 @@ Skeleton default_skeleton();
 /// The derivation behind the asset: the Table 1 skeleton from a CMU ASF skeleton (subject 01).
 /// Throws InputError naming the missing CMU bone when the ASF lacks one.
 Skeleton make_default_skeleton(const AsfSkeleton& cmu);
+
+/// Freedoms the tracking adds to Table 1's arms (not in the paper): the elbow's sideways bend
+/// (radius rz, after its hinge) and the clavicle's roll (rx), each within 20 degrees of zero. A
+/// skinned body's forearm and shoulder girdle move on these axes too, which a hinge elbow and a
+/// two-axis clavicle cannot follow. Returns the skeleton with them and `theta` with a zero for
+/// each; a bone that has the freedom already or is missing is left as it is.
+std::pair<Skeleton, Eigen::VectorXd> with_arm_freedoms(const Skeleton& s, const Eigen::VectorXd& theta);
 
 /// Index of the named bone; InputError "<where>: no bone <name>" when absent.
 int require_bone(const Skeleton& s, const std::string& name, const std::string& where = "skeleton");

@@ -1,6 +1,7 @@
 #include "core/pipeline/method_stages.hpp"
 
 #include <algorithm>
+#include <tuple>
 #include <chrono>
 #include <cmath>
 
@@ -274,6 +275,8 @@ void stage_fit(RunState& r) {
       r.ctx.report(0.0, "fit", "automatic skeleton guess + IK");
       const body::FitResult fit = body::fit_skeleton(body::default_skeleton(), r.initial);
       r.placed = PlacedSkeleton{fit.skeleton, fit.theta, "auto"};
+      // A still subject's tracking has no arm motion to follow, only drift to gain.
+      if (r.S.arm_freedoms && r.moved) std::tie(r.placed.skeleton, r.placed.pose) = body::with_arm_freedoms(fit.skeleton, fit.theta);
       save_placed_skeleton(file, r.placed);
     });
   }

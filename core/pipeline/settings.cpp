@@ -90,6 +90,11 @@ std::vector<SettingDef> make_defs() {
                       "a capsule on it, so that the silhouettes can pull the limb and carve it back (the flag: the "
                       "paper's model only)",
                       {"track", "refine"}));
+  v.push_back(boolean("arm_freedoms", &ProjectSettings::arm_freedoms, "table1-arms",
+                      "Where the subject moved, fit the skeleton with two arm freedoms more than the paper's Table 1, "
+                      "the elbow's sideways bend and the clavicle's roll (each within 20 degrees), which a skinned body's "
+                      "arms also move on (the flag: Table 1's hinge elbow and two-axis clavicle)",
+                      {"fit"}));
   v.push_back(number("outlier_views", &ProjectSettings::outlier_views, 0, 15,
                      "Refinement: views of a bone a point may fall outside of and still be kept (0: the exact hull)",
                      {"refine"}));

@@ -26,7 +26,7 @@ StageSpec stage_spec(const Project& p, const ProjectSettings& s, const std::stri
   const fs::path fin = p.path("final"), iter0 = p.iteration_dir(0);
   if (stage == "sfs") return {kind, {}, {"silhouettes"}, {p.path("sfs_hull.ply")}};
   if (stage == "initial_hull") return {kind, {}, {"silhouettes"}, {p.path("initial_hull.ply"), p.path("initial_hull.json")}};
-  if (stage == "fit") return {kind, {}, {"initial_hull"}, {p.path("skeleton.json")}};
+  if (stage == "fit") return {kind, {{"subject_moved", subject_moved}}, {"initial_hull"}, {p.path("skeleton.json")}};
   if (stage == "skin") return {kind, {}, {"fit", "initial_hull"}, {iter0 / "rest.ply", iter0 / "weights.json"}};
   if (stage == "final")
     return {kind, {}, {"refine_" + std::to_string(s.iterations)},
@@ -178,7 +178,7 @@ std::vector<StagePlan> plan_reconstruct(const Project& p, const ReconstructOptio
     } else if (name == "texture" && !o.texture) {
       sp.action = Action::kSkip;
       sp.reason = "--no-texture";
-    } else if (stage_kind(name) == "refine" && !moved) {
+    } else if ((stage_kind(name) == "refine" || name == "fit") && !moved) {
       sp = plan_keyed(p, o, steps, name, stage_spec(p, S, name, false), {});
       sp.reason = "its key reads initial_hull's finding (whether the subject moved), known once initial_hull has run";
     } else {
