@@ -1,4 +1,5 @@
 // The shipped default skeleton: Table 1 structure, table frame, derivation from CMU subject 01.
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -179,4 +180,29 @@ TEST(DefaultSkeleton, JsonRoundTrip) {
   EXPECT_TRUE(p.isApprox(a));
   const auto m1 = forward_kinematics(s, a), m2 = forward_kinematics(r, p);
   for (size_t i = 0; i < m1.size(); ++i) EXPECT_TRUE(m1[i].isApprox(m2[i], 1e-12));
+}
+
+// The two arm freedoms added to a fitted skeleton: four more, within 20 degrees, zero in the
+// returned pose, which poses every joint exactly where the original pose did; added once only.
+TEST(DefaultSkeleton, ArmFreedomsAddTheElbowsSideBendAndTheClaviclesRoll) {
+  const tt::body::Skeleton s = tt::body::default_skeleton();
+  Eigen::VectorXd theta = s.zero_pose();
+  for (int i = 0; i < theta.size(); ++i) theta[i] = 0.37 * ((i * 7) % 11) - 1.5;  // some pose within most limits
+  theta = s.clamp(theta);
+  const auto [x, xt] = tt::body::with_arm_freedoms(s, theta);
+  ASSERT_EQ(x.dof_count(), 38);
+  ASSERT_EQ(xt.size(), 38);
+  const auto names = x.dof_names();
+  for (const char* n : {"radius_l.rz", "radius_r.rz", "clavicle_l.rx", "clavicle_r.rx"}) {
+    const auto it = std::find(names.begin(), names.end(), n);
+    ASSERT_NE(it, names.end()) << n;
+    const auto k = it - names.begin();
+    EXPECT_EQ(xt[k], 0.0) << n;
+    EXPECT_EQ(x.lower_limits()[k], -20.0) << n;
+    EXPECT_EQ(x.upper_limits()[k], 20.0) << n;
+  }
+  const auto a = tt::body::joint_positions(s, tt::body::forward_kinematics(s, theta));
+  const auto b = tt::body::joint_positions(x, tt::body::forward_kinematics(x, xt));
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_LT((a[i] - b[i]).norm(), 1e-12) << s.bones[i].name;
+  EXPECT_EQ(tt::body::with_arm_freedoms(x, xt).first.dof_count(), 38) << "added once only";
 }
