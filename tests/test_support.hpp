@@ -63,8 +63,9 @@ struct CliRun {
   int status = -1;
   std::string out;
 };
-inline CliRun run_cli(const std::string& args) {
-  const std::string cmd = std::string(TT_TURNTABLE_EXE) + " " + args + " 2>&1";
+/// A shell command line, stdout and stderr together.
+inline CliRun run_shell(const std::string& cmd_line) {
+  const std::string cmd = cmd_line + " 2>&1";
   CliRun r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -75,5 +76,6 @@ inline CliRun run_cli(const std::string& args) {
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
 }
+inline CliRun run_cli(const std::string& args) { return run_shell(std::string(TT_TURNTABLE_EXE) + " " + args); }
 
 }  // namespace tt::test

@@ -21,17 +21,6 @@ namespace fs = std::filesystem;
 using tt::test::CliRun;
 CliRun run(const std::string& args) { return tt::test::run_cli(args); }
 
-// A shell command line, its stdout and stderr together.
-CliRun run_in_shell(const std::string& script) {
-  CliRun r;
-  FILE* p = popen(("sh -c \"" + script + "\" 2>&1").c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  for (size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
 
 constexpr int kFrames = 6;
 
@@ -237,8 +226,8 @@ TEST(BadInputCli, AFullDiskStopsEveryWriterWithOneLineNamingTheFile) {
   for (const Case& c : cases) {
     for (int blocks : {2, 1000}) {
       SCOPED_TRACE(c.what + " with files capped at " + std::to_string(blocks * 512) + " bytes");
-      const CliRun r = run_in_shell("trap '' XFSZ; ulimit -f " + std::to_string(blocks) + "; " + std::string(TT_TURNTABLE_EXE) +
-                                    " " + c.args);
+      const CliRun r = tt::test::run_shell("sh -c \"trap '' XFSZ; ulimit -f " + std::to_string(blocks) + "; " +
+                                           std::string(TT_TURNTABLE_EXE) + " " + c.args + "\"");
       EXPECT_EQ(r.status, 2) << r.out;
       EXPECT_NE(r.out.find("is the disk full?"), std::string::npos) << r.out;
       EXPECT_EQ(r.out.find("internal error"), std::string::npos) << r.out;

@@ -22,6 +22,15 @@ std::string shot(const std::string& page) {
   return "screenshot " + (tt::test::output_dir() / ("new_capture_" + page + ".png")).string() + "\n";
 }
 
+// The OpenCV stereo sample's pictures of one side (left01.jpg ... left14.jpg, 10 missing) in `dir`.
+void copy_opencv_samples(const std::string& side, const fs::path& dir) {
+  fs::create_directories(dir);
+  for (int i : {1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14}) {
+    const std::string name = side + (i < 10 ? "0" : "") + std::to_string(i) + ".jpg";
+    fs::copy_file(tt::test::shared_data() / "opencv_calib" / name, dir / name);
+  }
+}
+
 }  // namespace
 
 TEST(NewCapture, VideosAndCalibrationFilesBecomeACaptureTheStudioOpens) {
@@ -84,11 +93,7 @@ TEST(NewCapture, IntrinsicsAreCalibratedInTheWizardFromBoardPictures) {
   TT_REQUIRE_SHARED("opencv_calib/left01.jpg");
   tt::test::TempDir tmp;
   setenv("XDG_CONFIG_HOME", (tmp / "config").c_str(), 1);
-  fs::create_directories(tmp / "board");
-  for (int i : {1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14}) {
-    const std::string name = (i < 10 ? "left0" : "left") + std::to_string(i) + ".jpg";
-    fs::copy_file(tt::test::shared_data() / "opencv_calib" / name, tmp / "board" / name);
-  }
+  copy_opencv_samples("left", tmp / "board");
   auto host = tt::ui::create_headless_host(1280, 800);
   tt::ui::Studio studio(*host);
   const auto r = tt::test::run_script(studio, *host,
@@ -115,13 +120,7 @@ TEST(NewCapture, StereoIsCalibratedInTheWizardFromBoardPicturePairs) {
   TT_REQUIRE_SHARED("opencv_calib/right01.jpg");
   tt::test::TempDir tmp;
   setenv("XDG_CONFIG_HOME", (tmp / "config").c_str(), 1);
-  for (const char* side : {"left", "right"}) {
-    fs::create_directories(tmp / side);
-    for (int i : {1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14}) {
-      const std::string name = std::string(side) + (i < 10 ? "0" : "") + std::to_string(i) + ".jpg";
-      fs::copy_file(tt::test::shared_data() / "opencv_calib" / name, tmp / side / name);
-    }
-  }
+  for (const char* side : {"left", "right"}) copy_opencv_samples(side, tmp / side);
   auto host = tt::ui::create_headless_host(1280, 800);
   tt::ui::Studio studio(*host);
   const auto r = tt::test::run_script(studio, *host,
