@@ -103,6 +103,7 @@ track::TrackResult fit_cycles(RunState& r, json& appearance, double photo_w) {
     const auto tq = Clock::now();
     const int lm = last ? (r.tin.photo.empty() ? 0 : kLastPassPhotoLm) : kCyclePassLm;
     tr = final_pass(r, r.poses, lm, last ? 0 : kCyclePassPowell, "final model: ", 0.9, 0.05, photo_w);
+    hold_still(r, r.model, tr);
     r.poses = tr.poses;
     if (last && tr.photo_pairs > 0)
       appearance.update({{"samples", tr.photo_samples}, {"pairs", tr.photo_pairs}, {"gradient_scale", tr.photo_scale}});
@@ -163,7 +164,7 @@ void stage_final(RunState& r) {
       const double photo_w = r.S.optimizer == track::Optimizer::kFast ? r.S.photo_weight : 0.0;
       r.appearance = load_photo_images(r, photo_w);
       track::TrackResult tr = fit_cycles(r, r.appearance, photo_w);
-      restart_outliers(r, tr, photo_w);
+      if (!r.holds_still()) restart_outliers(r, tr, photo_w);  // one pose: no frame to restart
       r.final_energy = terms_json(tr.final);
       r.sil_per_frame = tr.final_sil_per_frame;
       save_skinned_model(fin, r.model);

@@ -114,6 +114,19 @@ json fit_json(const refine::SilhouetteFitResult& r, double seconds) {
           {"seconds", seconds}};
 }
 
+void hold_still(const RunState& r, const body::SkinnedModel& model, track::TrackResult& tr) {
+  if (!r.holds_still() || tr.poses.size() < 2) return;
+  Eigen::VectorXd shared(tr.poses.front().size());
+  std::vector<double> v(tr.poses.size());
+  for (Eigen::Index d = 0; d < shared.size(); ++d) {
+    for (size_t t = 0; t < v.size(); ++t) v[t] = tr.poses[t][d];
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    shared[d] = v[v.size() / 2];
+  }
+  std::fill(tr.poses.begin(), tr.poses.end(), shared);
+  tr.final = track::TrackProblem(model, r.tin, r.topt.weights, r.topt.backend).energy(tr.poses, &tr.final_sil_per_frame);
+}
+
 RunState::RunState(const Project& p, const ReconstructOptions& o, const JobContext& c, const SnapshotFn& s)
     : project(p), options(o), S(o.settings), ctx(c), on_snapshot(s),
       cap(capture::read_capture(p.capture)),
@@ -345,6 +358,7 @@ void stage_track(RunState& r, int k) {
     } else {
       tr = track::track(model, r.tin, r.poses, r.topt, sub);
     }
+    hold_still(r, model, tr);
     r.poses = tr.poses;
     if (k == 1 && !r.initial_energy) r.initial_energy = tr.initial;
     timing["track"] = since(t0);

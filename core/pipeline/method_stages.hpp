@@ -98,6 +98,8 @@ struct RunState {
   /// Runs a keyed stage: when its key (spec(name)) is recorded and its outputs exist, load();
   /// else compute() and record the key.
   void stage(const std::string& name, const std::function<void()>& load, const std::function<void()>& compute);
+  /// Whether every tracking ends with one pose for all frames (a still subject, still_pose on).
+  bool holds_still() const { return S.still_pose && !moved; }
 
  private:
   std::optional<silhouette::SilhouetteSet> grown_;
@@ -117,6 +119,12 @@ void stage_evaluate(RunState& r);
 /// Report entries shared by the stages: an energy's terms, a silhouette fit's figures.
 nlohmann::json terms_json(const track::EnergyTerms& e);
 nlohmann::json fit_json(const refine::SilhouetteFitResult& r, double seconds);
+
+/// A still subject holds one pose: where r.holds_still(), every frame of tr takes each freedom's
+/// median over its frames, and tr's final energies are those of that pose. Each frame's own
+/// tracking of a subject that did not move scatters by a degree or two, and the refinement would
+/// register every view by its frame's error.
+void hold_still(const RunState& r, const body::SkinnedModel& model, track::TrackResult& tr);
 
 /// The skinned model of a posed hull: simplified, bone heat in the pose theta, rest vertices by
 /// the inverse of Eq. 2; *warnings gets bone heat's report when given.

@@ -90,6 +90,11 @@ std::vector<SettingDef> make_defs() {
                       "a capsule on it, so that the silhouettes can pull the limb and carve it back (the flag: the "
                       "paper's model only)",
                       {"track", "refine"}));
+  v.push_back(boolean("still_pose", &ProjectSettings::still_pose, "per-frame-still",
+                      "Where the subject did not move, every tracking ends with one pose for all frames (each "
+                      "freedom's median over the frames), so the refinements register every view alike (the flag: "
+                      "each frame keeps its own pose, the paper's)",
+                      {"track", "final"}));
   v.push_back(boolean("arm_freedoms", &ProjectSettings::arm_freedoms, "table1-arms",
                       "Where the subject moved, fit the skeleton with two arm freedoms more than the paper's Table 1, "
                       "the elbow's sideways bend and the clavicle's roll (each within 20 degrees), which a skinned body's "

@@ -173,6 +173,21 @@ TEST(Cli, InitialHullWindowFollowsTheSubjectsMotion) {
   // The first tracking (of the hull of grown silhouettes) is against silhouettes grown as much.
   EXPECT_EQ(s["timing_s"]["iterations"][0]["track_silhouettes"], "grown") << s["timing_s"].dump();
 
+  // A still subject is tracked to one pose for every frame; --per-frame-still keeps each frame's.
+  auto frames_differ = [](const tt::test::fs::path& proj) {
+    std::ifstream f(proj / "final" / "poses.json");
+    const auto frames = nlohmann::json::parse(f)["frames"];
+    EXPECT_EQ(frames.size(), 8u);
+    for (const auto& fr : frames)
+      if (fr != frames[0]) return true;
+    return false;
+  };
+  EXPECT_FALSE(frames_differ(d.path() / "p_still"));
+  r = run("reconstruct " + still.string() + " --out " + (d.path() / "p_still_frames").string() +
+          " --iterations 1 --voxel-mm 12 --no-texture --per-frame-still --json --quiet");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_TRUE(frames_differ(d.path() / "p_still_frames"));
+
   // The paper's choice can be forced; the coverage of every frame still tells that the subject
   // moved (12 frames over a whole turn: the wobble's arms leave the rigid hull).
   const auto moving = d.path() / "wobble";
