@@ -250,6 +250,7 @@ constexpr double kArmReach = 0.36, kArmShort = 0.8;
 // Shoulder joints lie about 0.11 H from the midline; a traced point farther out than
 // kShoulderMaxOut is on a raised upper arm, not at the shoulder.
 constexpr double kShoulderOut = 0.11, kShoulderMaxOut = 0.13;
+constexpr double kChinDeparture = 0.05;  // measured chin beyond this (fraction of H) from Winter's: a body of other proportions
 constexpr double kRootAboveHip = 0.03;  // the pelvis reference point a little above the hip joints
 
 // Least-squares line x(z) = a + b z through points (x or y against z); evaluates it at z.
@@ -287,10 +288,13 @@ struct GuessContext {
   BodyGuess& out;
   std::vector<Section> S;   // per slice, in the body frame (after the facing is known)
   double mid = 0;           // the midline (x of the abdomen's centre)
+  double chin = 0;          // height of the neck's narrowest cross-section (about the chin)
   double reach = 0;         // how far a limb's centre moves between slices
   std::vector<int> leg_region[2];  // per slice, the leg's region (-1 above the crotch)
 
   double Z(double f) const { return z0 + f * H; }
+  /// The shoulder joints' height: Winter's chin-to-shoulder drop below the measured chin.
+  double shoulder_z() const { return chin - (kChin - kShoulder) * H; }
   int K(double f) const { return sl.index(Z(f)); }
   /// The torso at slice k: the region across the midline (else the one nearest to it).
   int torso(int k) const {
@@ -501,7 +505,7 @@ void guess_arm(GuessContext& c, int side) {
     }
   }
   close();
-  const double zs = c.Z(kShoulder);
+  const double zs = c.shoulder_z();
   if (best.size() < 2) {
     // No free arm: the A-pose by proportions, weakly.
     out.warnings.push_back("skeleton fit: no separate " + which + " arm found in the slices; placing it by body proportions");
@@ -595,7 +599,7 @@ void guess_spine(GuessContext& c, double hip_z) {
   const auto j0 = joint_positions(base, M0);
   const int th = require_bone(base, "thorax", "skeleton fit"), nk = require_bone(base, "neck", "skeleton fit");
   const double root_z = hip_z + kRootAboveHip * H;
-  const double neck_z = c.Z(0.5 * (kShoulder + kChin));
+  const double neck_z = 0.5 * (c.shoulder_z() + c.chin);
   const double top_z = z0 + H;
   const double head_z = 0.5 * (neck_z + top_z);
   c.add("root", base.bones[0].name, false, c.torso_point(root_z));
@@ -608,6 +612,36 @@ void guess_spine(GuessContext& c, double hip_z) {
   Eigen::Vector3d top = c.torso_point(c.Z(0.97));
   top.z() = top_z;
   c.add("head_top", "head", true, top, 0.5);
+}
+
+/// The measured chin's height: where the torso's cross-section, going up from the chest, first falls below
+/// half of the largest below it (the shoulders, or the arms merged with them), then the narrowest
+/// slice (least area over three) in the 0.04 H above. Heads and necks vary more than Winter's
+/// table allows (a stylised figure's head is a fifth of its height, a child's too): CesiumMan's
+/// shoulders lie at 0.71 H, MakeHuman's at 0.79 H, Winter's at 0.818 H, each body's chin about
+/// 0.05 H above them. A head that moved is carved as thin as the neck in the initial hull, so
+/// the search stays next to the drop. Winter's chin where no drop is found.
+double measure_chin(const GuessContext& c) {
+  const int n = c.sl.count();
+  std::vector<double> area(static_cast<size_t>(n), 0.0);
+  for (int k = 1; k < n; ++k)
+    if (!c.S[k].regions.empty()) area[k] = c.S[k].regions[c.torso(k)].area;
+  const int lo = std::max(1, c.K(0.70)), hi = std::min(n - 2, c.K(0.93));
+  double amax = 0;  // the largest cross-section from the waist up to slice k
+  for (int k = std::max(1, c.K(0.55)); k < lo; ++k) amax = std::max(amax, area[k]);
+  int drop = -1;
+  for (int k = lo; k <= hi && drop < 0; ++k) {
+    if (area[k] > 0 && area[k] < 0.5 * amax) drop = k;
+    amax = std::max(amax, area[k]);
+  }
+  if (drop < 0) return c.Z(kChin);
+  int best = drop;
+  double best_area = 1e30;
+  for (int k = drop; k <= std::min(hi, c.sl.index(c.S[drop].z + 0.04 * c.H)); ++k) {
+    const double a = area[k - 1] + area[k] + area[k + 1];
+    if (area[k] > 0 && a < best_area) best = k, best_area = a;
+  }
+  return c.S[best].z;
 }
 
 BodyGuess guess_in_body_frame(const Skeleton& base, const geometry::Mesh& body) {
@@ -640,6 +674,11 @@ BodyGuess guess_in_body_frame(const Skeleton& base, const geometry::Mesh& body) 
     c.mid = 0.5 * (s.regions[t].xmin + s.regions[t].xmax);
     c.mid = 0.5 * (c.mid + s.regions[t].c.x());
   }
+  // Winter's heights stand unless the measured chin departs from his by more than adults differ
+  // (a few hundredths of H): on a hull, fat or carved by the motion, the measurement is the
+  // noisier of the two, and a raised arm's shoulder is read where the arm crosses that height.
+  const double chin = measure_chin(c);
+  c.chin = std::abs(chin - c.Z(kChin)) > kChinDeparture * H ? chin : c.Z(kChin);
   c.reach = 0.05 + 2 * (c.sl.z(2) - c.sl.z(1));
   const double hip_z = guess_legs(c);
   for (int side = 0; side < 2; ++side) guess_arm(c, side);
