@@ -250,7 +250,8 @@ constexpr double kArmReach = 0.36, kArmShort = 0.8;
 // Shoulder joints lie about 0.11 H from the midline; a traced point farther out than
 // kShoulderMaxOut is on a raised upper arm, not at the shoulder.
 constexpr double kShoulderOut = 0.11, kShoulderMaxOut = 0.13;
-constexpr double kChinDeparture = 0.05;  // measured chin beyond this (fraction of H) from Winter's: a body of other proportions
+// A measured chin farther than this from Winter's (fraction of H): a body of other proportions.
+constexpr double kChinDeparture = 0.05;
 constexpr double kRootAboveHip = 0.03;  // the pelvis reference point a little above the hip joints
 
 // Least-squares line x(z) = a + b z through points (x or y against z); evaluates it at z.
@@ -614,9 +615,9 @@ void guess_spine(GuessContext& c, double hip_z) {
   c.add("head_top", "head", true, top, 0.5);
 }
 
-/// The measured chin's height: where the torso's cross-section, going up from the chest, first falls below
-/// half of the largest below it (the shoulders, or the arms merged with them), then the narrowest
-/// slice (least area over three) in the 0.04 H above. Heads and necks vary more than Winter's
+/// The measured chin's height: where the torso's cross-section, going up from the chest, first
+/// falls below half of the largest below it (the shoulders, or the arms merged with them), then
+/// the narrowest slice (least area over three) in the 0.04 H above. Heads and necks vary more than Winter's
 /// table allows (a stylised figure's head is a fifth of its height, a child's too): CesiumMan's
 /// shoulders lie at 0.71 H, MakeHuman's at 0.79 H, Winter's at 0.818 H, each body's chin about
 /// 0.05 H above them. A head that moved is carved as thin as the neck in the initial hull, so

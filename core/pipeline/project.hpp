@@ -47,7 +47,7 @@ struct ProjectSettings {
   double refine_grow_px = 3;      // growth of the first refinement's silhouettes where the subject moved
   bool first_track_grown = true;  // the first tracking against silhouettes grown like the hull's
   bool limb_proxies = true;       // capsules stand in for limbs the model lost (tracking, refinement)
-  bool still_pose = true;        // a still subject is tracked to one pose shared by every frame
+  bool still_pose = true;         // a still subject is tracked to one pose shared by every frame
   bool arm_freedoms = true;       // the fitted skeleton's elbows bend sideways and its clavicles roll
   int outlier_views = 2;          // views of a bone a refined point may fall outside of
   int fit_cycles = 5;             // final (silhouette fit, tracking pass) cycles; 0 = no fits at all

@@ -1,7 +1,7 @@
 // The skeleton fit on the realistic bodies in their A-pose: its shoulder joints against each
 // rig's own. Their heads differ (CesiumMan's is a fifth of its height): shoulders at Winter's
-// 0.818 H put CesiumMan's upper arms in its head, so its are placed from its measured chin.
-// MakeHuman's chin lies within adults' spread of Winter's, and it keeps his heights.
+// 0.818 H put CesiumMan's upper arms in its head, so its shoulders are placed from its measured
+// chin. MakeHuman's chin lies within adults' spread of Winter's, and it keeps his heights.
 #include <cstdio>
 
 #include <gtest/gtest.h>
