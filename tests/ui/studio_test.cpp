@@ -100,7 +100,9 @@ namespace {
 TEST(StudioJobs, TrackWhileDrawingThenCancel) {
   tt::test::TempDir dir;
   setenv("XDG_CONFIG_HOME", (dir / "config").c_str(), 1);
-  const auto demo = tt::test::make_demo(dir.path(), 12, 480, 360, "powell");
+  // 36 frames: Powell's tracking of 12 took 2.6 s on the development machine, so the job had
+  // ended before the script cancelled it (at 2.8 s).
+  const auto demo = tt::test::make_demo(dir.path(), 36, 480, 360, "powell");
   const fs::path shot = tt::test::output_dir() / "ui_studio_tracking.png";
   auto host = tt::ui::create_headless_host(1280, 800);
   tt::ui::Studio studio(*host);
