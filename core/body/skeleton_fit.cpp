@@ -249,9 +249,16 @@ constexpr double kUpperArm = 0.186, kForearm = 0.146, kHand = 0.108;
 constexpr double kArmReach = 0.36, kArmShort = 0.8;
 // Shoulder joints lie about 0.11 H from the midline; a traced point farther out than
 // kShoulderMaxOut is on a raised upper arm, not at the shoulder.
-constexpr double kShoulderOut = 0.11, kShoulderMaxOut = 0.13;
+constexpr double kShoulderOut = 0.11, kShoulderMaxOut = 0.13, kShoulderMinOut = 0.04;
+// A traced arm that ends farther than kShoulderGap below the shoulders is not extended up to them;
+// an upper arm is about 2 kUpperArmHalf thick; arm regions lie farther than kArmMinOut from the
+// midline (nearer: a hull's scrap between the thighs, or hands held in front of the belly).
+constexpr double kShoulderGap = 0.1, kUpperArmHalf = 0.03, kArmMinOut = 0.03;
 // A measured chin farther than this from Winter's (fraction of H): a body of other proportions.
 constexpr double kChinDeparture = 0.05;
+// An abdomen's centre farther than this from the middle between the shanks (fraction of H) has
+// an arm merged with it.
+constexpr double kMidlineDeparture = 0.015;
 constexpr double kRootAboveHip = 0.03;  // the pelvis reference point a little above the hip joints
 
 // Least-squares line x(z) = a + b z through points (x or y against z); evaluates it at z.
@@ -424,6 +431,7 @@ double guess_legs(GuessContext& c) {
     }
   }
 
+  if (std::getenv("TT_FIT_DEBUG")) std::fprintf(stderr, "crotch %.3f (%.3f H)\n", crotch - z0, (crotch - z0) / H);
   double hip_z = 0;
   for (int side = 0; side < 2; ++side) {
     const double sigma = side == 0 ? 1.0 : -1.0;
@@ -476,7 +484,7 @@ void guess_arm(GuessContext& c, int side) {
   const double min_area = 4 * cell * cell;
   auto free_limb = [&](int k, int i) {
     const Region& r = S[k].regions[i];
-    return r.area >= min_area && !r.spans(mid) && sigma * (r.c.x() - mid) > 0 && i != leg_region[0][k] &&
+    return r.area >= min_area && !r.spans(mid) && sigma * (r.c.x() - mid) > kArmMinOut * H && i != leg_region[0][k] &&
            i != leg_region[1][k] && i != c.torso(k);
   };
   // Chains of separate regions, slice by slice upwards; the arm is the longest.
@@ -507,6 +515,9 @@ void guess_arm(GuessContext& c, int side) {
   }
   close();
   const double zs = c.shoulder_z();
+  if (std::getenv("TT_FIT_DEBUG") && !best.empty())
+    std::fprintf(stderr, "arm %d chain %zu slices z %.3f..%.3f (%.3f H), shoulder z %.3f\n", side, best.size(),
+                 best.front().z() - c.z0, best.back().z() - c.z0, (best.back().z() - best.front().z()) / H, zs - c.z0);
   if (best.size() < 2) {
     // No free arm: the A-pose by proportions, weakly.
     out.warnings.push_back("skeleton fit: no separate " + which + " arm found in the slices; placing it by body proportions");
@@ -555,13 +566,20 @@ void guess_arm(GuessContext& c, int side) {
     const double u = (zs - line[i - 1].z()) / std::max(1e-9, line[i].z() - line[i - 1].z());
     shoulder = line[i - 1] + u * (line[i] - line[i - 1]);
     line.resize(i);
+  } else if (zs - line.back().z() > kShoulderGap * H) {
+    // Traced only far below (a hand apart from a trunk that the hanging arm merged with): no
+    // line to extend; the shoulder lies an upper arm's half width inside the torso's outer side.
+    const int k = sl.index(zs);
+    const Region& R = S[k].regions[c.torso(k)];
+    shoulder = {(sigma > 0 ? R.xmax : R.xmin) - sigma * kUpperArmHalf * H, c.torso_point(zs).y(), zs};
   } else {
     std::vector<Eigen::Vector3d> top;
     for (const auto& q : line)
       if (q.z() > line.back().z() - 0.06 * H) top.push_back(q);
     shoulder = {line_at(top, 0, zs), line_at(top, 1, zs), zs};
   }
-  if (sigma * (shoulder.x() - mid) > kShoulderMaxOut * H) shoulder.x() = mid + sigma * kShoulderOut * H;
+  if (sigma * (shoulder.x() - mid) > kShoulderMaxOut * H || sigma * (shoulder.x() - mid) < kShoulderMinOut * H)
+    shoulder.x() = mid + sigma * kShoulderOut * H;
   std::reverse(line.begin(), line.end());
   std::vector<Eigen::Vector3d> poly = {shoulder};
   poly.insert(poly.end(), line.begin(), line.end());
@@ -645,6 +663,22 @@ double measure_chin(const GuessContext& c) {
   return c.S[best].z;
 }
 
+/// The midline: the abdomen's centre, unless an arm hanging against it pulls that off the
+/// middle between the shanks (the two largest regions at shank height, of like size).
+double guess_midline(const GuessContext& c) {
+  const Section& s = c.S[c.K(0.58)];
+  const int t = largest(s);
+  if (t < 0) input_error("skeleton fit: no body cross-section at hip height");
+  const double abdomen = 0.5 * (0.5 * (s.regions[t].xmin + s.regions[t].xmax) + s.regions[t].c.x());
+  const Section& sh = c.S[c.K(0.10)];
+  std::vector<const Region*> r;
+  for (const Region& q : sh.regions) r.push_back(&q);
+  std::sort(r.begin(), r.end(), [](const Region* a, const Region* b) { return a->area > b->area; });
+  if (r.size() < 2 || r[1]->area < 0.5 * r[0]->area) return abdomen;
+  const double legs = 0.5 * (r[0]->c.x() + r[1]->c.x());
+  return std::abs(abdomen - legs) > kMidlineDeparture * c.H ? legs : abdomen;
+}
+
 BodyGuess guess_in_body_frame(const Skeleton& base, const geometry::Mesh& body) {
   if (body.vertices.size() < 100) input_error("skeleton fit: the body mesh has too few vertices");
   const auto box = geometry::bounding_box(body.vertices);
@@ -667,14 +701,7 @@ BodyGuess guess_in_body_frame(const Skeleton& base, const geometry::Mesh& body) 
       for (const auto& r : c.S[k].regions) std::fprintf(stderr, "  [%.3f %.3f | %.3f..%.3f a%.1f]", r.c.x(), r.c.y(), r.xmin, r.xmax, 1e4 * r.area);
       std::fprintf(stderr, "\n");
     }
-  // Midline: the abdomen's centre.
-  {
-    const Section& s = c.S[c.K(0.58)];
-    const int t = largest(s);
-    if (t < 0) input_error("skeleton fit: no body cross-section at hip height");
-    c.mid = 0.5 * (s.regions[t].xmin + s.regions[t].xmax);
-    c.mid = 0.5 * (c.mid + s.regions[t].c.x());
-  }
+  c.mid = guess_midline(c);
   // Winter's heights stand unless the measured chin departs from his by more than adults differ
   // (a few hundredths of H): on a hull, fat or carved by the motion, the measurement is the
   // noisier of the two, and a raised arm's shoulder is read where the arm crosses that height.
@@ -684,6 +711,9 @@ BodyGuess guess_in_body_frame(const Skeleton& base, const geometry::Mesh& body) 
   const double hip_z = guess_legs(c);
   for (int side = 0; side < 2; ++side) guess_arm(c, side);
   guess_spine(c, hip_z);
+  if (std::getenv("TT_FIT_DEBUG"))
+    for (const auto& t : out.targets)
+      std::fprintf(stderr, "target %-12s %.3f %.3f %.3f w%.2f\n", t.name.c_str(), t.position.x(), t.position.y(), t.position.z() - z0, t.weight);
   return out;
 }
 
