@@ -256,6 +256,11 @@ constexpr double kShoulderOut = 0.11, kShoulderMaxOut = 0.13, kShoulderMinOut = 
 constexpr double kShoulderGap = 0.1, kUpperArmHalf = 0.03, kArmMinOut = 0.03;
 // A measured chin farther than this from Winter's (fraction of H): a body of other proportions.
 constexpr double kChinDeparture = 0.05;
+// A still subject's hull joins the thighs kHipAboveCrotch below the hip joints (mannequin
+// 0.046 H, CesiumMan 0.058 H, MakeHuman 0.071 H: the hull fills the top of the gap between the
+// thighs); hips so measured that depart from Winter's by more than kHipDeparture are a body of
+// other proportions.
+constexpr double kHipAboveCrotch = 0.06, kHipDeparture = 0.05;
 // An abdomen's centre farther than this from the middle between the shanks (fraction of H) has
 // an arm merged with it.
 constexpr double kMidlineDeparture = 0.015;
@@ -448,12 +453,17 @@ double guess_legs(GuessContext& c) {
       if (v.empty()) v = L;
       return Eigen::Vector3d(line_at(v, 0, z), line_at(v, 1, z), z);
     };
-    const double zh = std::max(c.Z(kHip), crotch + 0.02 * H);
+    // Winter's hip height stands unless the crotch says the legs are of other proportions (a
+    // stylised figure's, a child's); the knee then lies his fraction of the way up to the hip.
+    const double measured = crotch + kHipAboveCrotch * H;
+    const bool own_legs = std::abs(measured - c.Z(kHip)) > kHipDeparture * H;
+    const double zh = own_legs ? measured : std::max(c.Z(kHip), crotch + 0.02 * H);
+    const double zk = own_legs ? c.Z(kAnkle) + (kKnee - kAnkle) / (kHip - kAnkle) * (zh - c.Z(kAnkle)) : c.Z(kKnee);
     hip_z += 0.5 * zh;
     // The thigh's axis from above the knee to below the crotch, extended up to the hip joint.
     std::vector<Eigen::Vector3d> thigh;
     for (const auto& q : L)
-      if (q.z() > c.Z(kKnee + 0.05) && q.z() < crotch - 0.03 * H) thigh.push_back(q);
+      if (q.z() > zk + 0.05 * H && q.z() < crotch - 0.03 * H) thigh.push_back(q);
     double hip_x = thigh.size() >= 3 ? line_at(thigh, 0, zh) : mid + sigma * 0.05 * H;
     if (sigma * (hip_x - mid) < 0.02 * H || sigma * (hip_x - mid) > 0.10 * H) hip_x = mid + sigma * 0.05 * H;
     const Eigen::Vector3d ankle = leg_at(c.Z(2 * kAnkle));
@@ -463,7 +473,7 @@ double guess_legs(GuessContext& c) {
       const int f = nearest(so, ankle.head<2>(), 0.15 * H);
       if (f >= 0) c.add("toe" + s, "foot" + s, true, {so.regions[f].c.x(), so.regions[f].ymin + 0.01 * H, z0 + 0.005 * H}, 0.3);
     }
-    c.add("knee" + s, "tibia" + s, false, leg_at(c.Z(kKnee)));
+    c.add("knee" + s, "tibia" + s, false, leg_at(zk));
     c.add("hip" + s, "femur" + s, false, {hip_x, c.torso_point(zh).y(), zh});
   }
 
