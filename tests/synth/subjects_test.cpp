@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -90,6 +91,17 @@ TEST(SynthSubjects, MissingClipOrDataIsAClearInputError) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("nope.amc"), std::string::npos) << e.what();
   }
+  // $TT_SHARED_DATA, when the caller set it, takes precedence over the folder passed in.
+  const char* env = std::getenv("TT_SHARED_DATA");
+  const std::string saved = env ? env : "";
+  unsetenv("TT_SHARED_DATA");
+  struct Restore {
+    const std::string& v;
+    bool had;
+    ~Restore() {
+      if (had) setenv("TT_SHARED_DATA", v.c_str(), 1);
+    }
+  } restore{saved, env != nullptr};
   try {
     synth::load_subject(synth::SubjectKind::kMakeHuman, dir.path() / "no_data");
     FAIL() << "expected an InputError";
