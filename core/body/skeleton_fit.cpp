@@ -247,6 +247,10 @@ constexpr double kUpperArm = 0.186, kForearm = 0.146, kHand = 0.108;
 // Shoulder joint to fingertip (an arm span about the stature): a traced arm is only extended
 // when it is clearly shorter (a lost hand or forearm), not for a body of other proportions.
 constexpr double kArmReach = 0.36, kArmShort = 0.8;
+// An arm traced kArmMismatch shorter than the other one is extended to the other's length, up to
+// kArmLongest of the usual, where both were traced apart from the body for kArmFreeMin at least
+// (not a hand's scrap beside a trunk that the arm merged with).
+constexpr double kArmMismatch = 0.02, kArmLongest = 1.2, kArmFreeMin = 0.1;
 // Shoulder joints lie about 0.11 H from the midline; a traced point farther out than
 // kShoulderMaxOut is on a raised upper arm, not at the shoulder.
 constexpr double kShoulderOut = 0.11, kShoulderMaxOut = 0.13, kShoulderMinOut = 0.04;
@@ -480,9 +484,18 @@ double guess_legs(GuessContext& c) {
   return hip_z;
 }
 
+/// A traced arm: the polyline from the shoulder down to the arm's lowest traced point, and its
+/// arc length. Empty when no arm was found apart from the body.
+struct ArmLine {
+  std::vector<Eigen::Vector3d> poly;
+  std::vector<double> arc;
+  double free = 0;  // length of the part traced apart from the body
+  double seen() const { return arc.empty() ? 0.0 : arc.back(); }
+};
+
 /// One arm (side 0: the subject's left, +x), traced up from the hand (where it is clearly apart
-/// from the body): shoulder, elbow and wrist targets.
-void guess_arm(GuessContext& c, int side) {
+/// from the body) to the shoulder. Without a free arm, places the A-pose by proportions itself.
+ArmLine trace_arm(GuessContext& c, int side) {
   const double H = c.H, cell = c.cell, mid = c.mid, reach = c.reach;
   const Slicer& sl = c.sl;
   const std::vector<Section>& S = c.S;
@@ -537,7 +550,7 @@ void guess_arm(GuessContext& c, int side) {
     c.add("shoulder" + s, "humerus" + s, false, sh, 0.5);
     c.add("elbow" + s, "radius" + s, false, el, 0.1);
     c.add("wrist" + s, "radius" + s, true, el + kForearm * H * Eigen::Vector3d(sigma * c45, 0, -c45), 0.1);
-    return;
+    return {};
   }
   // Above the chain the arm has merged with the torso: follow its outer side (the region's
   // outermost cells less the arm's half width measured on the free part).
@@ -596,14 +609,33 @@ void guess_arm(GuessContext& c, int side) {
   poly.push_back(Eigen::Vector3d(line.back().x(), line.back().y(), bottom));
   std::vector<double> arc = {0};
   for (size_t i = 1; i < poly.size(); ++i) arc.push_back(arc.back() + (poly[i] - poly[i - 1]).norm());
-  // A hull may lack the hands or forearms (carved away where they moved between frames):
-  // continue a short arm straight, along the shoulder-to-end chord, to the usual arm length.
-  const double arm_length = kArmReach * H, seen = arc.back();
-  if (seen < kArmShort * arm_length) {
-    out.warnings.push_back("skeleton fit: the " + which + " arm ends " + std::to_string(seen) +
-                           " m from the shoulder; extending it to the usual length");
-    poly.push_back(poly.back() + (poly.back() - shoulder).normalized() * (arm_length - seen));
-    arc.push_back(arm_length);
+  double free = 0;
+  for (size_t i = 1; i < best.size(); ++i) free += (best[i] - best[i - 1]).norm();
+  return {poly, arc, free};
+}
+
+/// Shoulder, elbow and wrist targets on a traced arm. A hull may lack the hands or forearms
+/// (carved away where they moved between frames): a short arm is continued straight, along the
+/// shoulder-to-end chord, to the usual arm length, and an arm clearly shorter than the other
+/// one to the other's length (arms are of one length; a hull only ever shortens them) where both
+/// were traced along a stretch apart from the body.
+void place_arm(GuessContext& c, int side, ArmLine a, const ArmLine& other) {
+  const double H = c.H;
+  const std::string s = side == 0 ? "_l" : "_r";
+  const std::string which = side == 0 ? "left" : "right";
+  if (a.poly.empty()) return;
+  std::vector<Eigen::Vector3d>& poly = a.poly;
+  std::vector<double>& arc = a.arc;
+  const Eigen::Vector3d shoulder = poly.front();
+  const double arm_length = kArmReach * H, seen = a.seen();
+  double want = seen < kArmShort * arm_length ? arm_length : seen;
+  if (a.free > kArmFreeMin * H && other.free > kArmFreeMin * H && other.seen() - want > kArmMismatch * H)
+    want = std::min(other.seen(), kArmLongest * arm_length);
+  if (want > seen) {
+    c.out.warnings.push_back("skeleton fit: the " + which + " arm ends " + std::to_string(seen) +
+                             " m from the shoulder; extending it to " + std::to_string(want) + " m");
+    poly.push_back(poly.back() + (poly.back() - shoulder).normalized() * (want - seen));
+    arc.push_back(want);
   }
   auto at_arc = [&](double a) {
     for (size_t i = 1; i < poly.size(); ++i)
@@ -719,7 +751,8 @@ BodyGuess guess_in_body_frame(const Skeleton& base, const geometry::Mesh& body) 
   c.chin = std::abs(chin - c.Z(kChin)) > kChinDeparture * H ? chin : c.Z(kChin);
   c.reach = 0.05 + 2 * (c.sl.z(2) - c.sl.z(1));
   const double hip_z = guess_legs(c);
-  for (int side = 0; side < 2; ++side) guess_arm(c, side);
+  const ArmLine arms[2] = {trace_arm(c, 0), trace_arm(c, 1)};
+  for (int side = 0; side < 2; ++side) place_arm(c, side, arms[side], arms[1 - side]);
   guess_spine(c, hip_z);
   if (std::getenv("TT_FIT_DEBUG"))
     for (const auto& t : out.targets)
