@@ -53,11 +53,13 @@ TEST(StudioSkeletonSource, EditMarksEditedUndoIsAutoAndOnlyAnEditReachesTheLoop)
   ASSERT_TRUE(a["heldout_jaccard"]["refined"].is_number()) << a.dump().substr(0, 400);
   EXPECT_EQ(a["heldout_jaccard"].dump(), b["heldout_jaccard"].dump());
 
-  // An edit that stays: the loop takes the placement, says so, and keeps the label.
-  // (The drag moves the forearm off the demo's thin arm: the loop asks first, and yes runs it.)
+  // An edit that stays: the loop takes the placement, says so, and keeps the label. (The elbow's
+  // drag changes the arm's lengths; the pelvis's moves the skeleton 15 px off the body in camera
+  // L, so the loop asks first, and yes runs it.)
   std::string loop = quick_loop();
   loop.insert(loop.find("wait_job"), "confirm yes\n");
-  const auto r2 = tt::test::run_script(studio, *host, drag_elbow() + "assert_source edited\n" + loop + "assert_source edited\n");
+  const auto r2 = tt::test::run_script(studio, *host, drag_elbow() + "select_joint pelvis\ndrag_joint_image L 15 0\n"
+                                                      "assert_source edited\n" + loop + "assert_source edited\n");
   ASSERT_FALSE(r2.failed) << r2.error << "\n" << r2.out;
   EXPECT_EQ(read(undone.project / "report.json")["skeleton_source"], "edited");
   EXPECT_NE(read(untouched.project / "final/skeleton.json"), read(undone.project / "final/skeleton.json"));
