@@ -241,6 +241,12 @@ int nearest(const Section& s, const Eigen::Vector2d& p, double reach, int skip =
   return best;
 }
 
+/// TT_FIT_DEBUG set: the guess prints its cross-sections, chains and targets to stderr.
+bool fit_debug() {
+  static const bool on = std::getenv("TT_FIT_DEBUG") != nullptr;
+  return on;
+}
+
 // Winter's segment proportions (fractions of stature H).
 constexpr double kAnkle = 0.039, kKnee = 0.285, kHip = 0.530, kShoulder = 0.818, kChin = 0.870;
 constexpr double kUpperArm = 0.186, kForearm = 0.146, kHand = 0.108;
@@ -356,7 +362,7 @@ void guess_facing(GuessContext& c) {
     const double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - det));
     const double l1 = 0.5 * tr + disc, l2 = 0.5 * tr - disc;
     double yaw = 0.5 * std::atan2(2 * cov(0, 1), cov(0, 0) - cov(1, 1));  // the major axis
-    if (std::getenv("TT_FIT_DEBUG")) std::fprintf(stderr, "axes %.4f %.4f yaw0 %.2f\n", l1, l2, yaw * 180 / M_PI);
+    if (fit_debug()) std::fprintf(stderr, "axes %.4f %.4f yaw0 %.2f\n", l1, l2, yaw * 180 / M_PI);
     if (l1 < 1.2 * l2) {
       out.warnings.push_back("skeleton fit: the body is about as deep as it is wide; assuming it faces -y");
       yaw = 0;
@@ -385,7 +391,7 @@ void guess_facing(GuessContext& c) {
       }
     }
     out.yaw = std::remainder(yaw, 2 * M_PI);
-    if (std::getenv("TT_FIT_DEBUG")) std::fprintf(stderr, "facing %.2f deg\n", out.yaw * 180 / M_PI);
+    if (fit_debug()) std::fprintf(stderr, "facing %.2f deg\n", out.yaw * 180 / M_PI);
   }
 
 }
@@ -440,7 +446,7 @@ double guess_legs(GuessContext& c) {
     }
   }
 
-  if (std::getenv("TT_FIT_DEBUG")) std::fprintf(stderr, "crotch %.3f (%.3f H)\n", crotch - z0, (crotch - z0) / H);
+  if (fit_debug()) std::fprintf(stderr, "crotch %.3f (%.3f H)\n", crotch - z0, (crotch - z0) / H);
   double hip_z = 0;
   for (int side = 0; side < 2; ++side) {
     const double sigma = side == 0 ? 1.0 : -1.0;
@@ -494,16 +500,13 @@ struct ArmLine {
 };
 
 /// One arm (side 0: the subject's left, +x), traced up from the hand (where it is clearly apart
-/// from the body) to the shoulder. Without a free arm, places the A-pose by proportions itself.
+/// from the body) to the shoulder; empty without a free arm.
 ArmLine trace_arm(GuessContext& c, int side) {
   const double H = c.H, cell = c.cell, mid = c.mid, reach = c.reach;
   const Slicer& sl = c.sl;
   const std::vector<Section>& S = c.S;
-  BodyGuess& out = c.out;
   const std::vector<int> (&leg_region)[2] = c.leg_region;
   const double sigma = side == 0 ? 1.0 : -1.0;
-  const std::string s = side == 0 ? "_l" : "_r";
-  const std::string which = side == 0 ? "left" : "right";
   const double min_area = 4 * cell * cell;
   auto free_limb = [&](int k, int i) {
     const Region& r = S[k].regions[i];
@@ -538,20 +541,10 @@ ArmLine trace_arm(GuessContext& c, int side) {
   }
   close();
   const double zs = c.shoulder_z();
-  if (std::getenv("TT_FIT_DEBUG") && !best.empty())
+  if (fit_debug() && !best.empty())
     std::fprintf(stderr, "arm %d chain %zu slices z %.3f..%.3f (%.3f H), shoulder z %.3f\n", side, best.size(),
                  best.front().z() - c.z0, best.back().z() - c.z0, (best.back().z() - best.front().z()) / H, zs - c.z0);
-  if (best.size() < 2) {
-    // No free arm: the A-pose by proportions, weakly.
-    out.warnings.push_back("skeleton fit: no separate " + which + " arm found in the slices; placing it by body proportions");
-    const Eigen::Vector3d sh(mid + sigma * 0.13 * H, c.torso_point(zs).y(), zs);
-    const double c45 = std::sqrt(0.5);
-    const Eigen::Vector3d el = sh + kUpperArm * H * Eigen::Vector3d(sigma * c45, 0, -c45);
-    c.add("shoulder" + s, "humerus" + s, false, sh, 0.5);
-    c.add("elbow" + s, "radius" + s, false, el, 0.1);
-    c.add("wrist" + s, "radius" + s, true, el + kForearm * H * Eigen::Vector3d(sigma * c45, 0, -c45), 0.1);
-    return {};
-  }
+  if (best.size() < 2) return {};
   // Above the chain the arm has merged with the torso: follow its outer side (the region's
   // outermost cells less the arm's half width measured on the free part).
   std::vector<Eigen::Vector3d> line = best;
@@ -623,7 +616,18 @@ void place_arm(GuessContext& c, int side, ArmLine a, const ArmLine& other) {
   const double H = c.H;
   const std::string s = side == 0 ? "_l" : "_r";
   const std::string which = side == 0 ? "left" : "right";
-  if (a.poly.empty()) return;
+  if (a.poly.empty()) {
+    // No free arm: the A-pose by proportions, weakly.
+    c.out.warnings.push_back("skeleton fit: no separate " + which + " arm found in the slices; placing it by body proportions");
+    const double sigma = side == 0 ? 1.0 : -1.0, zs = c.shoulder_z();
+    const Eigen::Vector3d sh(c.mid + sigma * 0.13 * H, c.torso_point(zs).y(), zs);
+    const double c45 = std::sqrt(0.5);
+    const Eigen::Vector3d el = sh + kUpperArm * H * Eigen::Vector3d(sigma * c45, 0, -c45);
+    c.add("shoulder" + s, "humerus" + s, false, sh, 0.5);
+    c.add("elbow" + s, "radius" + s, false, el, 0.1);
+    c.add("wrist" + s, "radius" + s, true, el + kForearm * H * Eigen::Vector3d(sigma * c45, 0, -c45), 0.1);
+    return;
+  }
   std::vector<Eigen::Vector3d>& poly = a.poly;
   std::vector<double>& arc = a.arc;
   const Eigen::Vector3d shoulder = poly.front();
@@ -737,7 +741,7 @@ BodyGuess guess_in_body_frame(const Skeleton& base, const geometry::Mesh& body) 
   guess_facing(c);
   c.S.resize(c.sl.count());
   tt::parallel_for(1, c.sl.count(), [&](std::size_t k) { c.S[k] = c.sl.section(static_cast<int>(k), out.yaw, c.cell); });
-  if (std::getenv("TT_FIT_DEBUG"))
+  if (fit_debug())
     for (int k = 1; k < c.sl.count(); k += 2) {
       std::fprintf(stderr, "z %.3f:", c.S[k].z - z0);
       for (const auto& r : c.S[k].regions) std::fprintf(stderr, "  [%.3f %.3f | %.3f..%.3f a%.1f]", r.c.x(), r.c.y(), r.xmin, r.xmax, 1e4 * r.area);
@@ -754,7 +758,7 @@ BodyGuess guess_in_body_frame(const Skeleton& base, const geometry::Mesh& body) 
   const ArmLine arms[2] = {trace_arm(c, 0), trace_arm(c, 1)};
   for (int side = 0; side < 2; ++side) place_arm(c, side, arms[side], arms[1 - side]);
   guess_spine(c, hip_z);
-  if (std::getenv("TT_FIT_DEBUG"))
+  if (fit_debug())
     for (const auto& t : out.targets)
       std::fprintf(stderr, "target %-12s %.3f %.3f %.3f w%.2f\n", t.name.c_str(), t.position.x(), t.position.y(), t.position.z() - z0, t.weight);
   return out;
