@@ -4,6 +4,7 @@
 #include <tuple>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include "core/body/bone_heat.hpp"
 #include "core/body/default_skeleton.hpp"
@@ -12,6 +13,7 @@
 #include "core/geometry/ply_io.hpp"
 #include "core/geometry/simplify.hpp"
 #include "core/pipeline/evaluate.hpp"
+#include "core/pipeline/outline_gap.hpp"
 #include "core/pipeline/plot.hpp"
 #include "core/pipeline/settings.hpp"
 #include "core/pipeline/stages.hpp"
@@ -231,6 +233,28 @@ void stage_sfs(RunState& r) {
   r.timing["sfs_hull"] = since(t0);
 }
 
+namespace {
+
+/// The masks' measured noise (the initial hull's outline gap): the refinements' tolerance, and a
+/// warning where the silhouettes disagree a lot.
+void note_mask_noise(RunState& r) {
+  json& rec = r.report["initial_hull"];
+  const double noise = mask_noise_px(rec.value("outline_gap", json::object()));
+  r.noise_px = r.S.noise_tolerance ? std::min(noise, kMaxNoiseTolerancePx) : 0.0;
+  rec["mask_noise_px"] = noise;
+  rec["noise_tolerance_px"] = r.noise_px;
+  if (noise > kNoisyMasksPx) {
+    char w[256];
+    std::snprintf(w, sizeof w, "the silhouettes disagree: the legs' outlines reach %.1f px beyond the plain SFS hull "
+                  "(clean masks: under %.1f px); noisy masks or an inexact calibration make the model coarse",
+                  noise + kCleanGapPx, kCleanGapPx);
+    if (!r.report.contains("warnings")) r.report["warnings"] = json::array();
+    r.report["warnings"].push_back(w);
+  }
+}
+
+}  // namespace
+
 void stage_initial_hull(RunState& r) {
   const auto t0 = Clock::now();
   const StageSpec spec = r.spec("initial_hull");
@@ -264,7 +288,8 @@ void stage_initial_hull(RunState& r) {
     }
     const silhouette::SilhouetteSet window = frame_window(steps, grown, chosen);
     r.initial = hull::extract({hull::capture_piece(r.cap, window)}, r.hopt, r.ctx);
-    write_json_atomic(info, {{"span_deg", chosen}, {"frames", window.frames}, {"tried", tried}});
+    write_json_atomic(info, {{"span_deg", chosen}, {"frames", window.frames}, {"tried", tried},
+                             {"outline_gap", outline_gap(r.cap, r.sils, r.sfs).to_json()}});
     geometry::write_ply(ply, r.initial);
   });
   r.timing["initial_hull"] = since(t0);
@@ -273,6 +298,7 @@ void stage_initial_hull(RunState& r) {
   // not explain the silhouettes; only then do early refinements carve with grown silhouettes.
   r.moved = subject_moved(r.report["initial_hull"], r.S.init_coverage);
   r.report["initial_hull"]["subject_moved"] = r.moved;
+  note_mask_noise(r);
 }
 
 void stage_fit(RunState& r) {
@@ -389,9 +415,10 @@ void stage_refine(RunState& r, int k) {
     // Where the subject moved, early refinements carve with slightly grown silhouettes (from
     // refine_grow_px down to none at the last iteration): a limb carved away by a tracking error
     // could not be tracked (nor grown back) later. A still subject is carved exactly.
-    const double grow = r.moved && r.S.iterations > 1
-                            ? r.S.refine_grow_px * static_cast<double>(r.S.iterations - k) / (r.S.iterations - 1)
-                            : 0.0;
+    // Every refinement also tolerates the masks' measured noise (0 for clean masks).
+    const double grow = r.noise_px + (r.moved && r.S.iterations > 1
+                                          ? r.S.refine_grow_px * static_cast<double>(r.S.iterations - k) / (r.S.iterations - 1)
+                                          : 0.0);
     out["refine_grow_px"] = grow;
     refine::RefineOptions ropt;
     ropt.outlier_views = r.S.outlier_views;
@@ -412,7 +439,7 @@ void stage_refine(RunState& r, int k) {
       r.ctx.check_stop();
       refine::SkinnedCarveOptions co;
       co.voxel_m = r.hopt.voxel_m;
-      co.tol_px = r.S.skinned_carve_px;
+      co.tol_px = r.S.skinned_carve_px + r.noise_px;
       const refine::SkinnedCarveResult cr = refine::skinned_carve(refined, carved_by, r.poses, r.cap, carve_sils, co, r.ctx);
       out["skinned_carve"] = {{"seconds", cr.seconds}, {"inside_voxels", cr.inside_voxels}, {"carved_voxels", cr.carved_voxels}};
       refined = cr.mesh;

@@ -79,6 +79,7 @@ struct RunState {
   hull::Options hopt;
   geometry::Mesh sfs, initial;
   bool moved = false;  // the rigid hull of every frame did not explain the silhouettes
+  double noise_px = 0;  // the masks' noise the refinements tolerate (mask_noise_px)
   PlacedSkeleton placed;
   body::SkinnedModel model;
   std::vector<Eigen::VectorXd> poses;

@@ -55,6 +55,7 @@ struct ProjectSettings {
   bool fit_joints = true;         // the final fits move the joints too
   double photo_weight = 2.0;      // appearance term of the final tracking passes; 0 = off
   double skinned_carve_px = 1.0;  // the last refinement's skinned carving tolerance; 0 = off
+  bool noise_tolerance = true;    // the refinements' carving tolerates the masks' measured noise
   int model_triangles = 40000;    // hull meshes are simplified to this many triangles; 0 = keep
 };
 

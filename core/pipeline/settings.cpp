@@ -119,6 +119,11 @@ std::vector<SettingDef> make_defs() {
                      "Last refinement: carve the points that, posed by the skinned model at the tracked poses, fall "
                      "more than this many pixels outside a silhouette (0: off, the paper's union of bone hulls)",
                      {"refine"}));
+  v.push_back(boolean("noise_tolerance", &ProjectSettings::noise_tolerance, "no-noise-tolerance",
+                      "Refinements: grow the carving silhouettes and the skinned carving tolerance by the masks' "
+                      "measured noise (how far the legs' outlines reach beyond the plain SFS hull, less what clean "
+                      "masks show), so noisy mask boundaries do not carve thin limbs away (the flag: exact carving)",
+                      {"refine"}));
   v.push_back(number("photo_weight", &ProjectSettings::photo_weight, 0.0, 1000.0,
                      "Final step: weight of the appearance term (the same surface point shows the same texture in "
                      "consecutive frames of a camera; 0: silhouettes only, the paper's cue)",
