@@ -8,6 +8,8 @@
 #include "core/capture/capture.hpp"
 #include "core/hull/visual_hull.hpp"
 #include "core/pipeline/outline_gap.hpp"
+#include "core/pipeline/reconstruct.hpp"
+#include "core/util/file_io.hpp"
 #include "core/silhouette/capture_silhouettes.hpp"
 #include "core/synth/synth.hpp"
 #include "tests/test_support.hpp"
@@ -52,4 +54,40 @@ TEST(OutlineGap, CleanMasksMeasureNoNoiseAndNoisyMasksTheirNoise) {
   EXPECT_GT(noisy.legs_mean, pl::kCleanGapPx + 0.5);
   EXPECT_NEAR(pl::mask_noise_px(noisy.to_json()), noisy.legs_mean - pl::kCleanGapPx, 1e-12);
   EXPECT_EQ(pl::mask_noise_px(nlohmann::json::object()), 0.0);  // a project from before the measure
+}
+
+// The pipeline carves with the measured noise: the refinement's silhouettes are grown by it (a
+// still subject has no growth schedule), and --no-noise-tolerance carves them exactly.
+TEST(OutlineGap, TheRefinementCarvesWithTheMeasuredNoise) {
+  test::TempDir dir;
+  synth::SynthOptions o;
+  o.frames = 12;
+  o.step_deg = 30;
+  o.width = 480;
+  o.height = 360;
+  o.noise = synth::NoiseKind::kRealistic;
+  o.calib_noise = 0.0;
+  o.table_noise_deg = 0.0;
+  synth::generate(o, dir / "capture", {});
+  pl::ProjectSettings s;
+  s.iterations = 1;
+  s.fit_cycles = 0;
+  s.model_triangles = 6000;
+  const auto grown_by = [&](bool tolerate) {
+    s.noise_tolerance = tolerate;
+    const fs::path out = dir / (tolerate ? "tolerant" : "exact");
+    const pl::Project p = pl::create_project(out, dir / "capture", s);
+    pl::ReconstructOptions ro;
+    ro.settings = s;
+    ro.texture = false;
+    ro.until = "refine_1";
+    pl::reconstruct(p, ro, {});
+    const double noise = pl::mask_noise_px(read_json(out / "initial_hull.json").at("outline_gap"));
+    return std::make_pair(noise, read_json(p.iteration_dir(1) / "refine.json").at("refine_grow_px").get<double>());
+  };
+  const auto [noise, grown] = grown_by(true);
+  std::printf("measured noise %.3f px, refinement grown by %.3f px\n", noise, grown);
+  EXPECT_GT(noise, 0.3);
+  EXPECT_DOUBLE_EQ(grown, std::min(noise, pl::kMaxNoiseTolerancePx));
+  EXPECT_EQ(grown_by(false).second, 0.0);
 }
