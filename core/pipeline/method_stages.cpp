@@ -36,6 +36,10 @@ namespace {
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 
+/// Refinement silhouettes are grown only by more than this (less is not worth a grown copy of
+/// every silhouette; the record says 0 then).
+constexpr double kMinGrowPx = 0.25;
+
 /// Every silhouette of the set grown by px pixels.
 silhouette::SilhouetteSet grown_set(const silhouette::SilhouetteSet& sils, double px) {
   silhouette::SilhouetteSet g = sils;
@@ -419,10 +423,11 @@ void stage_refine(RunState& r, int k) {
     const double grow = r.noise_px + (r.moved && r.S.iterations > 1
                                           ? r.S.refine_grow_px * static_cast<double>(r.S.iterations - k) / (r.S.iterations - 1)
                                           : 0.0);
-    out["refine_grow_px"] = grow;
+    const bool grown = grow > kMinGrowPx;
+    out["refine_grow_px"] = grown ? grow : 0.0;
     refine::RefineOptions ropt;
     ropt.outlier_views = r.S.outlier_views;
-    const silhouette::SilhouetteSet carve_sils = grow > 0.25 ? grown_set(r.sils, grow) : r.sils;
+    const silhouette::SilhouetteSet carve_sils = grown ? grown_set(r.sils, grow) : r.sils;
     json proxies = json::array();
     const body::SkinnedModel carved_by = with_proxies(r, &proxies);
     out["limb_proxies"] = proxies;

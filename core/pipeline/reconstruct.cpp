@@ -28,12 +28,8 @@ std::vector<std::string> downstream_stages(const ProjectSettings& s, const std::
   const std::vector<std::string> all = stage_names(s);
   const auto it = std::find(all.begin(), all.end(), stage);
   if (it == all.end()) return {};
-  if (stage == "sfs") return {"evaluate"};  // plain SFS is the evaluation's baseline only
   if (stage == "texture") return {};         // nothing reads the glTF
-  std::vector<std::string> out;
-  for (auto j = it + 1; j != all.end(); ++j)
-    if (*j != "sfs") out.push_back(*j);
-  return out;
+  return {it + 1, all.end()};
 }
 
 std::string stage_kind(const std::string& stage) {

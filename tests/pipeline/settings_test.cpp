@@ -82,10 +82,10 @@ TEST(Stages, NamesAndDownstream) {
   const std::vector<std::string> want = {"silhouettes", "sfs", "initial_hull", "fit", "skin", "track_1", "refine_1",
                                          "track_2", "refine_2", "final", "texture", "evaluate"};
   EXPECT_EQ(pl::stage_names(s), want);
-  EXPECT_EQ(pl::downstream_stages(s, "sfs"), std::vector<std::string>({"evaluate"}));
+  // Plain SFS is the evaluation's baseline and what the initial hull measures the masks' noise by.
+  EXPECT_EQ(pl::downstream_stages(s, "sfs"), std::vector<std::string>(want.begin() + 2, want.end()));
   EXPECT_EQ(pl::downstream_stages(s, "refine_2"), std::vector<std::string>({"final", "texture", "evaluate"}));
   const auto d = pl::downstream_stages(s, "initial_hull");
-  EXPECT_EQ(d.front(), "fit");
-  EXPECT_EQ(std::count(d.begin(), d.end(), "sfs"), 0);
+  EXPECT_EQ(d, std::vector<std::string>(want.begin() + 3, want.end()));
   EXPECT_TRUE(pl::downstream_stages(s, "texture").empty());
 }
