@@ -35,8 +35,10 @@ std::string fmt(const char* f, double v) {
 struct Case {
   std::string body, arms, motion, layout;
   int seed = 1;
-  std::string name() const { return body + "-" + arms + "-" + motion + "-" + layout + "-s" + std::to_string(seed); }
-  std::string still_name() const { return body + "-" + arms + "-still-" + layout + "-s1"; }
+  std::string noise = "none";
+  std::string suffix() const { return noise == "none" ? "" : "-n" + noise; }
+  std::string name() const { return body + "-" + arms + "-" + motion + "-" + layout + "-s" + std::to_string(seed) + suffix(); }
+  std::string still_name() const { return body + "-" + arms + "-still-" + layout + "-s1" + suffix(); }
   bool still() const { return motion == "still"; }
 };
 
@@ -66,11 +68,11 @@ std::vector<Case> matrix(const AccuracyArgs& a) {
   for (const auto& b : bodies)
     for (const auto& l : layouts)
       for (const auto& ar : arms) {
-        const Case still{b, ar, "still", l, 1};
+        const Case still{b, ar, "still", l, 1, a.noise};
         std::vector<Case> moving;
         for (const auto& m : motions)
           for (int s = 1; m != "still" && s <= a.seeds; ++s)
-            if (wanted(Case{b, ar, m, l, s})) moving.push_back(Case{b, ar, m, l, s});
+            if (wanted(Case{b, ar, m, l, s, a.noise})) moving.push_back(Case{b, ar, m, l, s, a.noise});
         // A moving case needs its still case: the ceiling is that case's plain SFS.
         if (wanted(still) || !moving.empty()) out.push_back(still);
         out.insert(out.end(), moving.begin(), moving.end());
@@ -88,9 +90,11 @@ bool body_available(const std::string& body) {
 /// Generates the case's capture unless a capture of the same synth arguments is there.
 fs::path make_capture(const Case& c, const fs::path& dir, json& row) {
   const fs::path folder = dir / "captures" / c.name();
-  const std::vector<std::string> args = {"synth", "--out", folder.string(), "--subject", c.body, "--arms", c.arms,
-                                         "--motion", synth_motion(c.motion), "--layout", c.layout, "--render", "realistic",
-                                         "--seed", std::to_string(c.seed), "--quiet", "--json"};
+  std::vector<std::string> args = {"synth", "--out", folder.string(), "--subject", c.body, "--arms", c.arms,
+                                   "--motion", synth_motion(c.motion), "--layout", c.layout, "--render", "realistic",
+                                   "--seed", std::to_string(c.seed), "--quiet", "--json"};
+  if (c.noise != "none") args.insert(args.end(), {"--noise", "realistic"});
+  if (c.noise == "masks") args.insert(args.end(), {"--calib-noise", "0", "--table-noise", "0"});
   const json stamp = args;
   const fs::path stamp_file = dir / "captures" / (c.name() + ".stamp.json");
   if (fs::exists(folder / "capture.json") && fs::exists(stamp_file) && read_json(stamp_file) == stamp) return folder;
@@ -114,7 +118,8 @@ double at(const json& j, std::initializer_list<const char*> path) {
 
 /// Reconstructs the case's capture and collects the figures of its row.
 json run_case(const Case& c, const fs::path& dir, const std::vector<std::string>& extra) {
-  json row = {{"case", c.name()}, {"body", c.body}, {"arms", c.arms}, {"motion", c.motion}, {"layout", c.layout}, {"seed", c.seed}};
+  json row = {{"case", c.name()}, {"body", c.body}, {"arms", c.arms}, {"motion", c.motion},
+              {"layout", c.layout}, {"seed", c.seed}, {"noise", c.noise}};
   const fs::path cap = make_capture(c, dir, row);
   const fs::path proj = dir / "projects" / c.name();
   if (fs::exists(proj)) fs::remove_all(proj);
@@ -134,6 +139,7 @@ json run_case(const Case& c, const fs::path& dir, const std::vector<std::string>
   row["gt_mean_mm"] = at(r, {"ground_truth", "distance_mm", "refined", "gt_to_model", "mean"});
   row["gt_p90_mm"] = at(r, {"ground_truth", "distance_mm", "refined", "gt_to_model", "p90"});
   row["gt_per_vertex_mm"] = at(r, {"ground_truth", "distance_mm", "refined", "gt_to_model_per_vertex", "mean"});
+  row["mask_noise_px"] = at(r, {"initial_hull", "mask_noise_px"});
   if (r.contains("ground_truth") && r["ground_truth"].contains("parts_mm")) {
     row["parts"] = r["ground_truth"]["parts_mm"]["refined"];
     row["parts_sfs"] = r["ground_truth"]["parts_mm"]["sfs"];
@@ -179,8 +185,8 @@ void judge(json& row, const json* still_row) {
 
 std::string markdown(const json& suite) {
   std::ostringstream o;
-  o << "| case | SFS | refined | ceiling | GT mean / p90 mm (ceiling) | hands p90 / complete | forearms p90 / complete | worst part p90 (ceiling) | time s | peak MB | pass |\n"
-    << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
+  o << "| case | SFS | refined | ceiling | GT mean / p90 mm (ceiling) | hands p90 / complete | forearms p90 / complete | worst part p90 (ceiling) | mask noise px | time s | peak MB | pass |\n"
+    << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
   for (const json& r : suite["rows"]) {
     auto part = [&](const char* p) {
       if (!r.contains("parts") || !r["parts"].is_object()) return std::string("—");
@@ -191,7 +197,9 @@ std::string markdown(const json& suite) {
       << fmt("%.1f", r.value("gt_mean_mm", std::nan(""))) << " / " << fmt("%.1f", r.value("gt_p90_mm", std::nan("")))
       << " (" << fmt("%.1f", r.value("gt_ceiling_mm", std::nan(""))) << ") | " << part("hands") << " | " << part("forearms")
       << " | " << r.value("worst_part", std::string()) << " " << fmt("%.1f", r.value("worst_part_p90_mm", std::nan("")))
-      << " (" << fmt("%.1f", r.value("worst_part_ceiling_p90_mm", std::nan(""))) << ") | " << fmt("%.0f", r.value("seconds", std::nan(""))) << " | " << fmt("%.0f", r.value("peak_mb", std::nan("")))
+      << " (" << fmt("%.1f", r.value("worst_part_ceiling_p90_mm", std::nan(""))) << ") | "
+      << fmt("%.2f", r.value("mask_noise_px", std::nan(""))) << " | " << fmt("%.0f", r.value("seconds", std::nan(""))) << " | "
+      << fmt("%.0f", r.value("peak_mb", std::nan("")))
       << " | " << (r.value("pass", false) ? "yes" : "**no**: " + r["fails"].dump()) << " |\n";
   }
   o << "\n" << suite["passed"].get<int>() << " of " << suite["rows"].size() << " cases pass; "
@@ -208,7 +216,7 @@ int run_accuracy(const AccuracyArgs& a) {
   fs::create_directories(dir);
   const std::vector<Case> cases = matrix(a);
   if (cases.empty()) input_error("--cases: no case of the matrix matches '" + a.cases + "'");
-  json suite = {{"rows", json::array()}, {"skipped", json::array()}, {"reconstruct_args", a.reconstruct_args}};
+  json suite = {{"rows", json::array()}, {"skipped", json::array()}, {"reconstruct_args", a.reconstruct_args}, {"noise", a.noise}};
   std::map<std::string, json> still_rows;
   int passed = 0, k = 0;
   for (const Case& c : cases) {

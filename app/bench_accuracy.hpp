@@ -16,6 +16,7 @@ struct AccuracyArgs {
   std::string cases;                  // only cases whose name contains one of these (comma-separated)
   int seeds = 1;                      // motion seeds of the moving cases
   bool quick = false;                 // A-pose, standard layout, still and wobble only
+  std::string noise = "none";         // every capture's noise: none | masks (the masks' only) | realistic
   bool json = false;                  // print accuracy.json instead of the table
   std::vector<std::string> reconstruct_args;  // extra flags for every `turntable reconstruct`
 };

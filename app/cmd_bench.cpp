@@ -418,7 +418,7 @@ std::string markdown(const json& b) {
 struct Args {
   bool quick = false, json = false, accuracy = false, studio = false;
   double idle_s = 0;
-  std::string out, backend = "cpu", cases, reconstruct_args;
+  std::string out, backend = "cpu", cases, reconstruct_args, noise = "none";
   int repeat = 0, seeds = 1;
 };
 
@@ -427,7 +427,7 @@ int run_bench(const Args& a) {
     std::vector<std::string> extra;
     std::istringstream words(a.reconstruct_args);
     for (std::string w; words >> w;) extra.push_back(w);
-    return tt::app::run_accuracy({a.out, a.cases, a.seeds, a.quick, a.json, extra});
+    return tt::app::run_accuracy({a.out, a.cases, a.seeds, a.quick, a.noise, a.json, extra});
   }
   const auto t_all = Clock::now();
   const fs::path exe = fs::read_symlink("/proc/self/exe");
@@ -531,6 +531,10 @@ tt::app::Registrar reg("bench",
                              ->check(CLI::Range(1.0, 600.0));
                          sub.add_option("--cases", a->cases, "Accuracy suite: only the cases whose name contains one of "
                                                              "these comma-separated words (e.g. makehuman,ring36)");
+                         sub.add_option("--noise", a->noise, "Accuracy suite: every capture's noise: none, masks (the "
+                                                             "masks' noise alone) or realistic (masks, colour, calibration "
+                                                             "and table angles: synth --noise realistic)")
+                             ->check(CLI::IsMember({"none", "masks", "realistic"}))->capture_default_str();
                          sub.add_option("--seeds", a->seeds, "Accuracy suite: motion seeds per moving case")
                              ->check(CLI::Range(1, 10))->capture_default_str();
                          sub.add_option("--reconstruct-args", a->reconstruct_args,
