@@ -95,6 +95,11 @@ std::vector<SummaryLine> summary_headline(const nlohmann::json& r) {
   }
   if (r.contains("skeleton_source") && r["skeleton_source"].is_string())
     out.push_back({"skeleton", r["skeleton_source"].get<std::string>()});
+  // How much the masks disagree (the initial hull's outline gap) and how much carving tolerated.
+  if (const double n = number_at(r, P("/initial_hull/mask_noise_px")); !std::isnan(n)) {
+    const double tol = number_at(r, P("/initial_hull/noise_tolerance_px"));
+    out.push_back({"masks' noise", fixed(n, 2) + " px" + (std::isnan(tol) ? "" : " (tolerated " + fixed(tol, 2) + " px)")});
+  }
   for (const auto& w : r.value("warnings", nlohmann::json::array()))
     if (w.is_string()) out.push_back({"warning", w.get<std::string>(), true});
   return out;

@@ -208,9 +208,10 @@ TEST(ReportSeries, TheSummaryHeadlineHasTheFiguresFirstAndEveryWarning) {
   const auto j = nlohmann::json::parse(R"({"quality": "poor", "heldout_jaccard": {"sfs": 0.8024, "refined": 0.9612},
      "ground_truth": {"distance_mm": {"sfs": {"gt_to_model": {"mean": 26.96}}, "refined": {"gt_to_model": {"mean": 2.62, "p90": 6.64}}}},
      "timing_s": {"total": 96.04}, "model": {"vertices": 19996, "triangles": 40000, "closed": true, "manifold": true},
-     "skeleton_source": "auto", "warnings": ["camera L, frames 0-5 (every frame): the silhouette touches the top image border"]})");
+     "skeleton_source": "auto", "initial_hull": {"mask_noise_px": 1.234, "noise_tolerance_px": 1.0},
+     "warnings": ["camera L, frames 0-5 (every frame): the silhouette touches the top image border"]})");
   const auto h = tt::ui::summary_headline(j);
-  ASSERT_EQ(h.size(), 7u);
+  ASSERT_EQ(h.size(), 8u);
   EXPECT_EQ(h[0].label, "quality");
   EXPECT_TRUE(h[0].warn);
   EXPECT_EQ(h[1].value, "SFS 0.802 -> refined 0.961");
@@ -218,9 +219,11 @@ TEST(ReportSeries, TheSummaryHeadlineHasTheFiguresFirstAndEveryWarning) {
   EXPECT_EQ(h[3].value, "96.0 s");
   EXPECT_EQ(h[4].value, "19996 vertices, 40000 triangles, closed 2-manifold");
   EXPECT_EQ(h[5].value, "auto");
-  EXPECT_EQ(h[6].label, "warning");
-  EXPECT_TRUE(h[6].warn);
-  EXPECT_NE(h[6].value.find("camera L"), std::string::npos);
+  EXPECT_EQ(h[6].label, "masks' noise");
+  EXPECT_EQ(h[6].value, "1.23 px (tolerated 1.00 px)");
+  EXPECT_EQ(h[7].label, "warning");
+  EXPECT_TRUE(h[7].warn);
+  EXPECT_NE(h[7].value.find("camera L"), std::string::npos);
   // A report of a real capture (no ground truth, no warnings) has no such lines.
   const auto plain = tt::ui::summary_headline(nlohmann::json::parse(R"({"heldout_jaccard": {"refined": 0.9}})"));
   ASSERT_EQ(plain.size(), 1u);
