@@ -235,22 +235,33 @@ std::optional<JointPositionError> joint_position_error(const body::Skeleton& a, 
 
 namespace tt::pipeline {
 
+void render_views(const capture::Capture& cap, const std::vector<int>& cameras, const std::vector<int>& frames,
+                  const geometry::Mesh& topology, const std::function<std::vector<geometry::Vec3f>(int)>& mesh_at,
+                  const std::function<void(size_t k, size_t i, const cv::Mat& mask)>& fn) {
+  if (cameras.empty() || topology.triangles.empty()) return;
+  const auto renderer = track::make_silhouette_renderer(track::RenderBackend::kCpu, topology);
+  tt::parallel_for(0, frames.size(), [&](size_t i) {
+    const int t = frames[i];
+    const auto verts = mesh_at(t);
+    for (size_t k = 0; k < cameras.size(); ++k) {
+      const int c = cameras[k];
+      track::MaskBuffer buf;
+      renderer->render(verts, cap.cameras[static_cast<size_t>(c)], cap.camera_from_table(c, t), buf);
+      fn(k, i, buf.mask);
+    }
+  });
+}
+
 std::vector<std::vector<double>> view_jaccard(const capture::Capture& cap, const std::vector<int>& cameras,
                                               const std::function<cv::Mat(int, int)>& mask_of,
                                               const geometry::Mesh& topology,
                                               const std::function<std::vector<geometry::Vec3f>(int)>& mesh_at) {
   const int T = static_cast<int>(cap.frames.size());
   std::vector<std::vector<double>> out(static_cast<size_t>(T), std::vector<double>(cameras.size(), 0.0));
-  if (cameras.empty()) return out;
-  const auto renderer = track::make_silhouette_renderer(track::RenderBackend::kCpu, topology);
-  tt::parallel_for(0, static_cast<size_t>(T), [&](size_t t) {
-    const auto verts = mesh_at(static_cast<int>(t));
-    for (size_t k = 0; k < cameras.size(); ++k) {
-      const int c = cameras[k];
-      track::MaskBuffer buf;
-      renderer->render(verts, cap.cameras[static_cast<size_t>(c)], cap.camera_from_table(c, static_cast<int>(t)), buf);
-      out[t][k] = jaccard(buf.mask, mask_of(c, static_cast<int>(t)));
-    }
+  std::vector<int> frames(static_cast<size_t>(T));
+  for (int t = 0; t < T; ++t) frames[static_cast<size_t>(t)] = t;
+  render_views(cap, cameras, frames, topology, mesh_at, [&](size_t k, size_t t, const cv::Mat& mask) {
+    out[t][k] = jaccard(mask, mask_of(cameras[k], static_cast<int>(t)));
   });
   return out;
 }

@@ -102,8 +102,15 @@ namespace tt::body { struct SkinnedModel; }
 
 namespace tt::pipeline {
 
+/// The one rendering of a model into the views: its silhouette (CV_8UC1, 0 / 255) in camera
+/// cameras[k] at frame frames[i] is handed to fn(k, i, mask), the views in parallel (mesh_at is
+/// called once per frame). mesh_at(t) as below.
+void render_views(const capture::Capture& cap, const std::vector<int>& cameras, const std::vector<int>& frames,
+                  const geometry::Mesh& topology, const std::function<std::vector<geometry::Vec3f>(int)>& mesh_at,
+                  const std::function<void(size_t k, size_t i, const cv::Mat& mask)>& fn);
+
 /// Jaccard of the model's silhouette against mask_of(c, t) for every frame t and camera
-/// cameras[k]: out[t][k]. mesh_at(t) as below. The one rendering of a model into the views.
+/// cameras[k]: out[t][k]. mesh_at(t) as below.
 std::vector<std::vector<double>> view_jaccard(const capture::Capture& cap, const std::vector<int>& cameras,
                                               const std::function<cv::Mat(int, int)>& mask_of,
                                               const geometry::Mesh& topology,

@@ -444,6 +444,7 @@ void stage_refine(RunState& r, int k) {
       r.ctx.check_stop();
       refine::SkinnedCarveOptions co;
       co.voxel_m = r.hopt.voxel_m;
+      // Beyond carve_sils, already grown by the noise: 1 px + twice the noise from the exact outline.
       co.tol_px = r.S.skinned_carve_px + r.noise_px;
       const refine::SkinnedCarveResult cr = refine::skinned_carve(refined, carved_by, r.poses, r.cap, carve_sils, co, r.ctx);
       out["skinned_carve"] = {{"seconds", cr.seconds}, {"inside_voxels", cr.inside_voxels}, {"carved_voxels", cr.carved_voxels}};

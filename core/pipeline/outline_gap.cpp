@@ -4,8 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "core/track/silhouette_renderer.hpp"
-#include "core/util/parallel.hpp"
+#include "core/pipeline/evaluate.hpp"
 
 namespace tt::pipeline {
 
@@ -54,16 +53,10 @@ void view_gaps(const cv::Mat& sil, const cv::Mat& rendered, ViewGaps& out) {
 
 OutlineGap outline_gap(const capture::Capture& cap, const silhouette::SilhouetteSet& sils, const geometry::Mesh& hull) {
   OutlineGap g;
-  if (hull.triangles.empty()) return g;
-  const auto renderer = track::make_silhouette_renderer(track::RenderBackend::kCpu, hull);
   const size_t F = sils.frames.size();
-  std::vector<ViewGaps> per_view(sils.cameras.size() * F);
-  tt::parallel_for(0, per_view.size(), [&](size_t i) {
-    const int c = sils.cameras[i / F], t = sils.frames[i % F];
-    track::MaskBuffer buf;
-    renderer->render(hull.vertices, cap.cameras[static_cast<size_t>(c)], cap.camera_from_table(c, t), buf, nullptr);
-    view_gaps(sils.at(c, t)->mask(), buf.mask, per_view[i]);
-  });
+  std::vector<ViewGaps> per_view(sils.cameras.size() * F);  // camera-major, as sils.items
+  render_views(cap, sils.cameras, sils.frames, hull, [&](int) { return hull.vertices; },
+               [&](size_t k, size_t i, const cv::Mat& rendered) { view_gaps(sils.items[k * F + i]->mask(), rendered, per_view[k * F + i]); });
   std::vector<float> all;
   double legs_sum = 0;
   for (const auto& v : per_view) {

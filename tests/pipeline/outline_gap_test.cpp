@@ -31,20 +31,26 @@ pl::OutlineGap gap_of(const fs::path& root) {
   return pl::outline_gap(cap, sils, sfs);
 }
 
-}  // namespace
-
-TEST(OutlineGap, CleanMasksMeasureNoNoiseAndNoisyMasksTheirNoise) {
-  test::TempDir dir;
+/// A small still capture of the mannequin; with `noisy`, the masks' noise alone (no calibration
+/// or table-angle error).
+synth::SynthOptions small_capture(bool noisy) {
   synth::SynthOptions o;
   o.frames = 12;
   o.step_deg = 30;
   o.width = 480;
   o.height = 360;
-  o.calib_noise = 0.0;  // the masks' noise alone
+  if (noisy) o.noise = synth::NoiseKind::kRealistic;
+  o.calib_noise = 0.0;
   o.table_noise_deg = 0.0;
-  synth::generate(o, dir / "clean", {});
-  o.noise = synth::NoiseKind::kRealistic;
-  synth::generate(o, dir / "noisy", {});
+  return o;
+}
+
+}  // namespace
+
+TEST(OutlineGap, CleanMasksMeasureNoNoiseAndNoisyMasksTheirNoise) {
+  test::TempDir dir;
+  synth::generate(small_capture(false), dir / "clean", {});
+  synth::generate(small_capture(true), dir / "noisy", {});
   const pl::OutlineGap clean = gap_of(dir / "clean"), noisy = gap_of(dir / "noisy");
   std::printf("legs' mean outline gap: clean %.3f px (%lld outline pixels), noisy %.3f px\n", clean.legs_mean,
               clean.legs_samples, noisy.legs_mean);
@@ -60,15 +66,7 @@ TEST(OutlineGap, CleanMasksMeasureNoNoiseAndNoisyMasksTheirNoise) {
 // still subject has no growth schedule), and --no-noise-tolerance carves them exactly.
 TEST(OutlineGap, TheRefinementCarvesWithTheMeasuredNoise) {
   test::TempDir dir;
-  synth::SynthOptions o;
-  o.frames = 12;
-  o.step_deg = 30;
-  o.width = 480;
-  o.height = 360;
-  o.noise = synth::NoiseKind::kRealistic;
-  o.calib_noise = 0.0;
-  o.table_noise_deg = 0.0;
-  synth::generate(o, dir / "capture", {});
+  synth::generate(small_capture(true), dir / "capture", {});
   pl::ProjectSettings s;
   s.iterations = 1;
   s.fit_cycles = 0;
