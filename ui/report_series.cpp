@@ -100,6 +100,16 @@ std::vector<SummaryLine> summary_headline(const nlohmann::json& r) {
     const double tol = number_at(r, P("/initial_hull/noise_tolerance_px"));
     out.push_back({"masks' noise", fixed(n, 2) + " px" + (std::isnan(tol) ? "" : " (tolerated " + fixed(tol, 2) + " px)")});
   }
+  // Whether the cameras' rotations were refined against the silhouettes (calibration_fit.hpp).
+  if (r.contains("calibration") && r["calibration"].is_object() && r["calibration"].value("applied", false)) {
+    const auto& c = r["calibration"];
+    double most = 0;
+    for (const auto& cam : c.value("cameras", nlohmann::json::array()))
+      for (const auto& a : cam.value("rotation_deg", nlohmann::json::array()))
+        if (a.is_number()) most = std::max(most, std::abs(a.get<double>()));
+    out.push_back({"calibration", "cameras turned by up to " + fixed(most, 2) + " deg: the legs' gap " +
+                                      fixed(c.value("gap_before_px", 0.0), 2) + " -> " + fixed(c.value("gap_after_px", 0.0), 2) + " px"});
+  }
   for (const auto& w : r.value("warnings", nlohmann::json::array()))
     if (w.is_string()) out.push_back({"warning", w.get<std::string>(), true});
   return out;

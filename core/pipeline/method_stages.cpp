@@ -12,6 +12,7 @@
 #include "core/body/skeleton_fit.hpp"
 #include "core/geometry/ply_io.hpp"
 #include "core/geometry/simplify.hpp"
+#include "core/pipeline/calibration_fit.hpp"
 #include "core/pipeline/evaluate.hpp"
 #include "core/pipeline/outline_gap.hpp"
 #include "core/pipeline/plot.hpp"
@@ -229,11 +230,21 @@ void stage_silhouettes(RunState& r) {
 
 void stage_sfs(RunState& r) {
   const auto t0 = Clock::now();
-  const fs::path out = r.spec("sfs").outputs.at(0);
-  r.stage("sfs", [&] { r.sfs = geometry::read_ply(out); }, [&] {
+  const StageSpec spec = r.spec("sfs");
+  const fs::path out = spec.outputs.at(0), calib = spec.outputs.at(1);
+  CalibrationFit fit;
+  r.stage("sfs", [&] {
+    fit = CalibrationFit::from_json(read_json(calib));
+    r.cap = with_calibration(r.cap, fit);
+    r.sfs = geometry::read_ply(out);
+  }, [&] {
+    if (r.S.calibration_fit) fit = fit_calibration(r.cap, r.sils, r.hopt, r.ctx);
+    r.cap = with_calibration(r.cap, fit);
     r.sfs = hull::extract({hull::capture_piece(r.cap, r.sils)}, r.hopt, r.ctx);
+    write_json_atomic(calib, fit.to_json());
     geometry::write_ply(out, r.sfs);
   });
+  r.report["calibration"] = fit.to_json();
   r.timing["sfs_hull"] = since(t0);
 }
 

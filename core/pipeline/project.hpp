@@ -56,6 +56,7 @@ struct ProjectSettings {
   double photo_weight = 2.0;      // appearance term of the final tracking passes; 0 = off
   double skinned_carve_px = 1.0;  // the last refinement's skinned carving tolerance; 0 = off
   bool noise_tolerance = true;    // the refinements' carving tolerates the masks' measured noise
+  bool calibration_fit = true;    // the reconstruct cameras' rotations refined against the silhouettes
   int model_triangles = 40000;    // hull meshes are simplified to this many triangles; 0 = keep
 };
 

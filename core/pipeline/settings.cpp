@@ -124,6 +124,12 @@ std::vector<SettingDef> make_defs() {
                       "measured noise (how far the legs' outlines reach beyond the plain SFS hull, less what clean "
                       "masks show), so noisy mask boundaries do not carve thin limbs away (the flag: exact carving)",
                       {"refine"}));
+  v.push_back(boolean("calibration_fit", &ProjectSettings::calibration_fit, "no-calibration-fit",
+                      "Before plain SFS, where the silhouettes disagree more than clean masks of an exactly "
+                      "calibrated rig do, refine each reconstruct camera's rotation (within 1 degree) so that the "
+                      "legs' outlines meet the hull of every view; the holdout cameras are never changed (the flag: "
+                      "the calibration as given)",
+                      {"sfs"}));
   v.push_back(number("photo_weight", &ProjectSettings::photo_weight, 0.0, 1000.0,
                      "Final step: weight of the appearance term (the same surface point shows the same texture in "
                      "consecutive frames of a camera; 0: silhouettes only, the paper's cue)",

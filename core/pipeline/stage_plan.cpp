@@ -24,7 +24,8 @@ StageSpec stage_spec(const Project& p, const ProjectSettings& s, const std::stri
             {dir / "rest.ply", dir / "weights.json", dir / "refine.json"}};
   }
   const fs::path fin = p.path("final"), iter0 = p.iteration_dir(0);
-  if (stage == "sfs") return {kind, {}, {"silhouettes"}, {p.path("sfs_hull.ply")}};
+  // The sfs stage first refines the reconstruct cameras' rotations (calibration_fit.hpp).
+  if (stage == "sfs") return {kind, {}, {"silhouettes"}, {p.path("sfs_hull.ply"), p.path("calibration.json")}};
   // The initial hull stage also measures the masks' noise against plain SFS (outline_gap.hpp).
   if (stage == "initial_hull") return {kind, {}, {"silhouettes", "sfs"}, {p.path("initial_hull.ply"), p.path("initial_hull.json")}};
   if (stage == "fit") return {kind, {{"subject_moved", subject_moved}}, {"initial_hull"}, {p.path("skeleton.json")}};

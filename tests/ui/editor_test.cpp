@@ -209,9 +209,11 @@ TEST(ReportSeries, TheSummaryHeadlineHasTheFiguresFirstAndEveryWarning) {
      "ground_truth": {"distance_mm": {"sfs": {"gt_to_model": {"mean": 26.96}}, "refined": {"gt_to_model": {"mean": 2.62, "p90": 6.64}}}},
      "timing_s": {"total": 96.04}, "model": {"vertices": 19996, "triangles": 40000, "closed": true, "manifold": true},
      "skeleton_source": "auto", "initial_hull": {"mask_noise_px": 1.234, "noise_tolerance_px": 1.0},
+     "calibration": {"applied": true, "gap_before_px": 3.45, "gap_after_px": 1.68,
+                     "cameras": [{"camera": "L", "rotation_deg": [0.06, -0.08, -0.06]}, {"camera": "R", "rotation_deg": [0.0, 0.2, 0.12]}]},
      "warnings": ["camera L, frames 0-5 (every frame): the silhouette touches the top image border"]})");
   const auto h = tt::ui::summary_headline(j);
-  ASSERT_EQ(h.size(), 8u);
+  ASSERT_EQ(h.size(), 9u);
   EXPECT_EQ(h[0].label, "quality");
   EXPECT_TRUE(h[0].warn);
   EXPECT_EQ(h[1].value, "SFS 0.802 -> refined 0.961");
@@ -221,9 +223,11 @@ TEST(ReportSeries, TheSummaryHeadlineHasTheFiguresFirstAndEveryWarning) {
   EXPECT_EQ(h[5].value, "auto");
   EXPECT_EQ(h[6].label, "masks' noise");
   EXPECT_EQ(h[6].value, "1.23 px (tolerated 1.00 px)");
-  EXPECT_EQ(h[7].label, "warning");
-  EXPECT_TRUE(h[7].warn);
-  EXPECT_NE(h[7].value.find("camera L"), std::string::npos);
+  EXPECT_EQ(h[7].label, "calibration");
+  EXPECT_EQ(h[7].value, "cameras turned by up to 0.20 deg: the legs' gap 3.45 -> 1.68 px");
+  EXPECT_EQ(h[8].label, "warning");
+  EXPECT_TRUE(h[8].warn);
+  EXPECT_NE(h[8].value.find("camera L"), std::string::npos);
   // A report of a real capture (no ground truth, no warnings) has no such lines.
   const auto plain = tt::ui::summary_headline(nlohmann::json::parse(R"({"heldout_jaccard": {"refined": 0.9}})"));
   ASSERT_EQ(plain.size(), 1u);
