@@ -6,6 +6,7 @@
 
 #include "app/command.hpp"
 #include "core/export/model_export.hpp"
+#include "core/pipeline/calibration_fit.hpp"
 #include "core/pipeline/project.hpp"
 #include "core/util/error.hpp"
 
@@ -40,7 +41,7 @@ tt::app::Registrar reg(
           if (project.capture.empty() || !fs::exists(project.capture / "capture.json"))
             tt::input_error(a->dir + "/project.json: capture '" + project.capture.string() +
                             "' not found (needed to bake the texture; --no-texture exports without one)");
-          cap = tt::capture::read_capture(project.capture);
+          cap = tt::pipeline::project_capture(project);  // the cameras the model was made with
         }
         tt::export_::ModelExportOptions opt;
         opt.texture_size = a->texture_size > 0 ? a->texture_size : project.settings.texture_size;

@@ -15,6 +15,7 @@
 #include "core/body/default_skeleton.hpp"
 #include "core/body/skeleton_fit.hpp"
 #include "core/geometry/ply_io.hpp"
+#include "core/pipeline/calibration_fit.hpp"
 #include "core/render/shader_program.hpp"
 #include "core/util/error.hpp"
 #include "core/util/file_io.hpp"
@@ -177,7 +178,8 @@ bool Studio::open(const fs::path& path_in) {
     } else {
       input_error(path.string() + ": neither a capture (capture.json) nor a project (project.json)");
     }
-    if (!cap) cap = std::make_shared<const capture::Capture>(capture::read_capture(proj->capture));
+    // The cameras as the project's last reconstruction refined them, so overlays line up.
+    cap = std::make_shared<const capture::Capture>(pipeline::project_capture(*proj));
     pipeline::PlacedSkeleton placed;
     const fs::path skel_file = proj->path("skeleton.json");
     std::optional<pipeline::PlacedSkeleton> auto_fit;
@@ -287,6 +289,8 @@ void Studio::reload_outputs() {
   if (!project_) return;
   try {
     model_ = load_display_model(*project_);
+    // A run may have refined the cameras (calibration.json): overlays follow the new model's.
+    if (cap_) cap_ = std::make_shared<const capture::Capture>(pipeline::project_capture(*project_));
     report_ = fs::exists(project_->path("report.json")) ? read_json(project_->path("report.json")) : nlohmann::json();
     const fs::path skel_file = project_->path("skeleton.json");
     if (fs::exists(skel_file)) {

@@ -10,6 +10,7 @@
 
 #include "core/pipeline/outline_gap.hpp"
 #include "core/util/error.hpp"
+#include "core/util/file_io.hpp"
 
 namespace tt::pipeline {
 
@@ -47,6 +48,7 @@ capture::Capture rotated_cameras(const capture::Capture& cap, const std::vector<
 struct Objective {
   const capture::Capture& cap;
   const silhouette::SilhouetteSet& sils;
+  const Outlines& outlines;
   hull::Options coarse;
   const JobContext& ctx;
   int evaluations = 0;
@@ -62,7 +64,7 @@ struct Objective {
     const capture::Capture c = rotated_cameras(cap, sils.cameras, deg);
     try {
       const geometry::Mesh h = hull::extract({hull::capture_piece(c, sils)}, coarse, quiet);
-      return outline_gap(c, sils, h).legs_mean;
+      return outlines.gap(c, h).legs_mean;
     } catch (const InputError&) {
       return std::numeric_limits<double>::infinity();  // rotated so far the cones no longer meet
     }
@@ -135,7 +137,8 @@ CalibrationFit fit_calibration(const capture::Capture& cap, const silhouette::Si
   if (!coarse.box.valid()) coarse.box = hull::working_volume(hull::capture_piece(cap, sils), ctx, 0.05);
   Eigen::VectorXd x = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * sils.cameras.size()));
   const int sweeps = static_cast<int>(std::size(kProbeDeg));
-  Objective f{cap, sils, coarse, ctx, 0, 1 + 3 * sweeps * static_cast<int>(x.size())};
+  const Outlines outlines(sils);
+  Objective f{cap, sils, outlines, coarse, ctx, 0, 1 + 3 * sweeps * static_cast<int>(x.size())};
   double best = f(x);
   fit.gap_before_px = fit.gap_after_px = best;
   if (best > kCoherentGapPx && std::isfinite(best)) {
@@ -161,6 +164,12 @@ capture::Capture with_calibration(const capture::Capture& cap, const Calibration
     cams.push_back(c);
   }
   return rotated_cameras(cap, cams, fit.rotation_deg);
+}
+
+capture::Capture project_capture(const Project& p) {
+  const capture::Capture cap = capture::read_capture(p.capture);
+  const fs::path file = p.path("calibration.json");
+  return fs::exists(file) ? with_calibration(cap, CalibrationFit::from_json(read_json(file))) : cap;
 }
 
 }  // namespace tt::pipeline

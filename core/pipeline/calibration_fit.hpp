@@ -14,6 +14,7 @@
 
 #include "core/capture/capture.hpp"
 #include "core/hull/visual_hull.hpp"
+#include "core/pipeline/project.hpp"
 #include "core/silhouette/capture_silhouettes.hpp"
 #include "core/util/job.hpp"
 
@@ -48,5 +49,10 @@ CalibrationFit fit_calibration(const capture::Capture& cap, const silhouette::Si
 
 /// The capture with the fit's rotations applied to its cameras (unchanged where not applied).
 capture::Capture with_calibration(const capture::Capture& cap, const CalibrationFit& fit);
+
+/// The project's capture as its last reconstruction saw it: capture.json with the cameras of the
+/// project's calibration.json (when there is one), so that views, overlays and textures line up
+/// with the model.
+capture::Capture project_capture(const Project& p);
 
 }  // namespace tt::pipeline

@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/pipeline/evaluate.hpp"
+#include "core/util/parallel.hpp"
 
 namespace tt::pipeline {
 
@@ -18,45 +19,63 @@ double mask_noise_px(const nlohmann::json& outline_gap) {
 
 namespace {
 
+/// Distances beyond this need not be exact (the histogram's last bin starts at 10 px, the legs'
+/// gaps are clipped at 8 px): the distance transform runs over the outline's box grown by it.
+constexpr int kExactReachPx = 16;
+
 struct ViewGaps {
   std::vector<float> all;
   double legs_sum = 0;
   long long legs = 0;
 };
 
-/// The gaps of one view: the distance of each outline pixel of `sil` to the nearest pixel of
-/// `rendered` (0 on it); those in the lowest kLegsShare of the silhouette's rows also summed.
-void view_gaps(const cv::Mat& sil, const cv::Mat& rendered, ViewGaps& out) {
-  const cv::Rect box = cv::boundingRect(sil);
-  if (box.empty()) return;
-  cv::Mat outside, dist, eroded;
-  cv::compare(rendered, 0, outside, cv::CMP_EQ);
-  cv::distanceTransform(outside, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
-  cv::erode(sil, eroded, cv::Mat());
-  const int legs_from = box.y + static_cast<int>((1.0 - kLegsShare) * box.height);
-  for (int y = box.y; y < box.y + box.height; ++y) {
-    const uchar* s = sil.ptr<uchar>(y);
-    const uchar* e = eroded.ptr<uchar>(y);
-    const float* d = dist.ptr<float>(y);
-    for (int x = box.x; x < box.x + box.width; ++x) {
-      if (!s[x] || e[x]) continue;
-      out.all.push_back(d[x]);
-      if (y >= legs_from) {
-        out.legs_sum += std::min(d[x], kGapClipPx);
-        ++out.legs;
-      }
-    }
-  }
-}
-
 }  // namespace
 
-OutlineGap outline_gap(const capture::Capture& cap, const silhouette::SilhouetteSet& sils, const geometry::Mesh& hull) {
+Outlines::Outlines(const silhouette::SilhouetteSet& sils) : sils_(sils), views_(sils.items.size()) {
+  tt::parallel_for(0, sils.items.size(), [&](size_t v) {
+    const cv::Mat sil = sils.items[v]->mask();
+    View& out = views_[v];
+    out.box = cv::boundingRect(sil);
+    if (out.box.empty()) return;
+    cv::Mat eroded;
+    cv::erode(sil, eroded, cv::Mat());
+    const int legs_from = out.box.y + static_cast<int>((1.0 - kLegsShare) * out.box.height);
+    out.legs_from = std::string::npos;
+    for (int y = out.box.y; y < out.box.y + out.box.height; ++y) {
+      if (y == legs_from) out.legs_from = out.pixels.size();
+      const uchar* s = sil.ptr<uchar>(y);
+      const uchar* e = eroded.ptr<uchar>(y);
+      for (int x = out.box.x; x < out.box.x + out.box.width; ++x)
+        if (s[x] && !e[x]) out.pixels.emplace_back(x, y);
+    }
+    if (out.legs_from == std::string::npos) out.legs_from = out.pixels.size();
+  });
+}
+
+OutlineGap Outlines::gap(const capture::Capture& cap, const geometry::Mesh& hull) const {
   OutlineGap g;
-  const size_t F = sils.frames.size();
-  std::vector<ViewGaps> per_view(sils.cameras.size() * F);  // camera-major, as sils.items
-  render_views(cap, sils.cameras, sils.frames, hull, [&](int) { return hull.vertices; },
-               [&](size_t k, size_t i, const cv::Mat& rendered) { view_gaps(sils.items[k * F + i]->mask(), rendered, per_view[k * F + i]); });
+  const size_t F = sils_.frames.size();
+  std::vector<ViewGaps> per_view(views_.size());  // camera-major, as sils.items
+  render_views(cap, sils_.cameras, sils_.frames, hull, [&](int) { return hull.vertices; },
+               [&](size_t k, size_t i, const cv::Mat& rendered) {
+                 const View& v = views_[k * F + i];
+                 if (v.pixels.empty()) return;
+                 const cv::Rect roi = (v.box + cv::Size(2 * kExactReachPx, 2 * kExactReachPx) -
+                                       cv::Point(kExactReachPx, kExactReachPx)) & cv::Rect(0, 0, rendered.cols, rendered.rows);
+                 cv::Mat outside, dist;
+                 cv::compare(rendered(roi), 0, outside, cv::CMP_EQ);
+                 cv::distanceTransform(outside, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+                 ViewGaps& out = per_view[k * F + i];
+                 out.all.reserve(v.pixels.size());
+                 for (size_t j = 0; j < v.pixels.size(); ++j) {
+                   const float d = dist.at<float>(v.pixels[j].y - roi.y, v.pixels[j].x - roi.x);
+                   out.all.push_back(d);
+                   if (j >= v.legs_from) {
+                     out.legs_sum += std::min(d, kGapClipPx);
+                     ++out.legs;
+                   }
+                 }
+               });
   std::vector<float> all;
   double legs_sum = 0;
   for (const auto& v : per_view) {
@@ -72,6 +91,10 @@ OutlineGap outline_gap(const capture::Capture& cap, const silhouette::Silhouette
     g.all_median = all[all.size() / 2];
   }
   return g;
+}
+
+OutlineGap outline_gap(const capture::Capture& cap, const silhouette::SilhouetteSet& sils, const geometry::Mesh& hull) {
+  return Outlines(sils).gap(cap, hull);
 }
 
 }  // namespace tt::pipeline

@@ -45,4 +45,21 @@ double mask_noise_px(const nlohmann::json& outline_gap);
 /// rendered silhouette in that view (0 where the mesh covers it); the mesh in the table frame.
 OutlineGap outline_gap(const capture::Capture& cap, const silhouette::SilhouetteSet& sils, const geometry::Mesh& hull);
 
+/// The outline pixels of every view of a silhouette set, found once, for measuring many hulls
+/// against them (the calibration search): gap(cap, hull) equals outline_gap(cap, sils, hull).
+class Outlines {
+ public:
+  explicit Outlines(const silhouette::SilhouetteSet& sils);
+  OutlineGap gap(const capture::Capture& cap, const geometry::Mesh& hull) const;
+
+ private:
+  struct View {
+    cv::Rect box;                  // the silhouette's bounding box
+    std::vector<cv::Point> pixels;  // its outline, row by row
+    size_t legs_from = 0;          // pixels[legs_from..] are in the lowest kLegsShare of its rows
+  };
+  const silhouette::SilhouetteSet& sils_;
+  std::vector<View> views_;  // as sils.items
+};
+
 }  // namespace tt::pipeline
