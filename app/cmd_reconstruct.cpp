@@ -138,6 +138,9 @@ tt::app::Registrar reg(
             std::cout << "  ground truth -> model mean distance (area-weighted): SFS " << d["sfs"]["gt_to_model"]["mean"].get<double>()
                       << " mm, refined " << d["refined"]["gt_to_model"]["mean"].get<double>() << " mm\n";
           }
+          if (const auto c = report.value("calibration", nlohmann::json::object()); c.value("applied", false))
+            std::cout << "  calibration: the reconstruct cameras turned to fit the silhouettes (the legs' outline gap "
+                      << c.value("gap_before_px", 0.0) << " -> " << c.value("gap_after_px", 0.0) << " px; calibration.json)\n";
           const auto& m = report["model"];
           std::cout << "  model: " << m["vertices"] << " vertices, " << m["triangles"] << " triangles, "
                     << (m["closed"].get<bool>() && m["manifold"].get<bool>() ? "closed 2-manifold" : "NOT closed/manifold")
