@@ -141,7 +141,7 @@ CalibrationFit fit_calibration(const capture::Capture& cap, const silhouette::Si
   Objective f{cap, sils, outlines, coarse, ctx, 0, 1 + 3 * sweeps * static_cast<int>(x.size())};
   double best = f(x);
   fit.gap_before_px = fit.gap_after_px = best;
-  if (best > kCoherentGapPx && std::isfinite(best)) {
+  if (best > kCoherentGapPx && std::isfinite(best) && sils.cameras.size() <= kMaxSearchedCameras) {
     fit.searched = true;
     for (double h : kProbeDeg)
       for (Eigen::Index p = 0; p < x.size(); ++p) coordinate_step(f, x, best, p, h);

@@ -25,12 +25,15 @@ namespace tt::pipeline {
 inline constexpr double kCoherentGapPx = 1.0;
 /// A found rotation is kept only when it narrows the gap by at least this much.
 inline constexpr double kMinGainPx = 0.05;
+/// Rigs with more reconstruct cameras than this (a dome, a set imported with a camera per view)
+/// are not searched: three angles per camera would take hundreds of hulls.
+inline constexpr size_t kMaxSearchedCameras = 4;
 /// The search's reach about the given rotation, per axis (degrees): a calibration off by more
 /// is not noise to refine but a wrong rig.
 inline constexpr double kMaxCorrectionDeg = 1.0;
 
 struct CalibrationFit {
-  bool searched = false;  // the gap was above kCoherentGapPx
+  bool searched = false;  // the gap was above kCoherentGapPx (and the rig small enough)
   bool applied = false;   // the found rotations are used (gain >= kMinGainPx)
   std::vector<std::string> cameras;           // the reconstruct cameras, by name
   std::vector<Eigen::Vector3d> rotation_deg;  // per camera: rotation about its x, y, z axes
