@@ -289,8 +289,6 @@ void Studio::reload_outputs() {
   if (!project_) return;
   try {
     model_ = load_display_model(*project_);
-    // A run may have refined the cameras (calibration.json): overlays follow the new model's.
-    if (cap_) cap_ = std::make_shared<const capture::Capture>(pipeline::project_capture(*project_));
     report_ = fs::exists(project_->path("report.json")) ? read_json(project_->path("report.json")) : nlohmann::json();
     const fs::path skel_file = project_->path("skeleton.json");
     if (fs::exists(skel_file)) {
@@ -299,6 +297,8 @@ void Studio::reload_outputs() {
       if (s.source != "edited" || editor_.empty()) editor_.open(std::move(s), skel_file);
     }
     live_poses_.reset();
+    // A run may have refined the cameras (calibration.json): overlays follow the new model's.
+    if (cap_) cap_ = std::make_shared<const capture::Capture>(pipeline::project_capture(*project_));
   } catch (const std::exception& e) {
     message(std::string("reloading the project failed: ") + e.what());
   }

@@ -169,7 +169,14 @@ capture::Capture with_calibration(const capture::Capture& cap, const Calibration
 capture::Capture project_capture(const Project& p) {
   const capture::Capture cap = capture::read_capture(p.capture);
   const fs::path file = p.path("calibration.json");
-  return fs::exists(file) ? with_calibration(cap, CalibrationFit::from_json(read_json(file))) : cap;
+  if (!fs::exists(file)) return cap;
+  // A damaged record leaves the cameras as calibrated; the next reconstruction writes it again.
+  try {
+    return with_calibration(cap, CalibrationFit::from_json(read_json(file)));
+  } catch (const InputError&) {
+  } catch (const nlohmann::json::exception&) {
+  }
+  return cap;
 }
 
 }  // namespace tt::pipeline

@@ -234,9 +234,12 @@ void stage_sfs(RunState& r) {
   const fs::path out = spec.outputs.at(0), calib = spec.outputs.at(1);
   CalibrationFit fit;
   r.stage("sfs", [&] {
-    fit = CalibrationFit::from_json(read_json(calib));
-    r.cap = with_calibration(r.cap, fit);
+    // Nothing is taken unless every output reads (else the stage computes afresh from r.cap).
+    CalibrationFit saved = CalibrationFit::from_json(read_json(calib));
+    capture::Capture refined = with_calibration(r.cap, saved);
     r.sfs = geometry::read_ply(out);
+    fit = std::move(saved);
+    r.cap = std::move(refined);
   }, [&] {
     if (r.S.calibration_fit) fit = fit_calibration(r.cap, r.sils, r.hopt, r.ctx);
     r.cap = with_calibration(r.cap, fit);

@@ -8,6 +8,8 @@
 
 #include "core/capture/capture.hpp"
 #include "core/pipeline/calibration_fit.hpp"
+#include "core/pipeline/reconstruct.hpp"
+#include "core/util/file_io.hpp"
 #include "core/silhouette/capture_silhouettes.hpp"
 #include "core/synth/synth.hpp"
 #include "tests/test_support.hpp"
@@ -94,4 +96,32 @@ TEST(CalibrationFit, TurnedCamerasAreTurnedBackUntilTheSilhouettesAgree) {
   EXPECT_EQ(fixed.cameras[static_cast<size_t>(holdout)].world_to_camera, holdout_pose);
   EXPECT_NE(fixed.cameras[static_cast<size_t>(recon[0])].world_to_camera,
             cap.cameras[static_cast<size_t>(recon[0])].world_to_camera);
+}
+
+// The sfs stage records the refined rotations and the run uses them; a damaged saved hull makes
+// the stage compute afresh from the capture's own cameras (the same rotations, not a second
+// turn on top of the first), and the studio's and export's capture carries them.
+TEST(CalibrationFit, TheSfsStageRecordsItAndADamagedHullIsRefittedFromTheGivenCameras) {
+  test::TempDir dir;
+  capture::Capture cap = small_capture(dir / "capture");
+  turn(cap, cap.reconstruct_cameras().at(0), Eigen::Vector3d::UnitY(), 0.25);
+  turn(cap, cap.reconstruct_cameras().at(1), Eigen::Vector3d::UnitX(), -0.2);
+  capture::write_capture_json(cap);  // the rig's calibration is now off; the images are not
+  pl::ProjectSettings s;
+  const pl::Project p = pl::create_project(dir / "project", dir / "capture", s);
+  pl::ReconstructOptions ro;
+  ro.settings = s;
+  ro.texture = false;
+  ro.until = "sfs";
+  pl::reconstruct(p, ro, {});
+  const nlohmann::json first = read_json(p.path("calibration.json"));
+  ASSERT_TRUE(first.at("applied").get<bool>()) << first.dump();
+  const pl::CalibrationFit fit = pl::CalibrationFit::from_json(first);
+  const capture::Capture seen = pl::project_capture(p);
+  EXPECT_EQ(seen.cameras[0].world_to_camera, pl::with_calibration(capture::read_capture(dir / "capture"), fit).cameras[0].world_to_camera);
+  fs::resize_file(p.path("sfs_hull.ply"), fs::file_size(p.path("sfs_hull.ply")) / 2);
+  pl::reconstruct(p, ro, {});
+  const nlohmann::json again = read_json(p.path("calibration.json"));
+  EXPECT_EQ(again.at("cameras"), first.at("cameras"));
+  EXPECT_DOUBLE_EQ(again.at("gap_before_px").get<double>(), first.at("gap_before_px").get<double>());
 }
